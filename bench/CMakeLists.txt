@@ -1,0 +1,3 @@
+# Benchmarks: built with the project, never run by ctest.
+add_executable(bench_throughput bench_throughput.cpp)
+target_link_libraries(bench_throughput PRIVATE sph_app)

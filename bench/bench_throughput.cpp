@@ -1,0 +1,61 @@
+// Throughput of the dam break on one rank: particle-steps per second, the
+// split of step time between phases, and bytes of memory per particle.
+//   bench_throughput [--dx DX] [--steps N] [--threads T] [--repeat R]
+// Prints one line per repeat and the median. Not a test: never run by ctest.
+#include <sys/resource.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include "app/runner.hpp"
+
+int main(int argc, char** argv) {
+  sph::mpi::Environment env(argc, argv);
+  sph::mpi::Comm comm;
+  double dx = 0.416667;
+  int steps = 200, threads = 1, repeat = 3;
+  std::string case_file = SPLITSPH_SOURCE_DIR "/cases/dambreak.yaml";
+  CLI::App app{"splitsph throughput benchmark"};
+  app.add_option("--case", case_file);
+  app.add_option("--dx", dx, "particle spacing [m] (0.416667: 3600 particles; 0.0520833: 230,400)");
+  app.add_option("--steps", steps);
+  app.add_option("--threads", threads);
+  app.add_option("--repeat", repeat);
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<double> rates;
+  for (int rep = 0; rep < repeat; ++rep) {
+    sph::app::RunOptions opt;
+    opt.quiet = true;
+    opt.write_outputs = false;
+    opt.threads = threads;
+    const auto cfg = sph::load_case(case_file, {"resolution.dx=" + std::to_string(dx), "output.snapshot_every=0",
+                                                "time.max_steps=" + std::to_string(steps)});
+    sph::app::Runner r(comm, cfg, opt);
+    r.initialise();
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!r.finished()) r.step();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double rate = r.particle_steps() / wall / comm.size();
+    rates.push_back(rate);
+    const auto& t = r.times();
+    const double total = t.neighbour + t.pairs + t.integration + t.halo + t.migration + t.output + t.probes;
+    struct rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    const double n = static_cast<double>(r.particles().n_owned);
+    if (comm.root())
+      std::printf("particles %.0f  steps %llu  wall %.3f s  %.3g particle-steps/s/rank  | neighbour %.1f%%  pairs "
+                  "%.1f%%  integration %.1f%%  halo+ghosts %.1f%%  migration %.1f%%  output+probes %.1f%%  | max RSS "
+                  "%.0f bytes/particle\n",
+                  n * comm.size(), static_cast<unsigned long long>(r.steps()), wall, rate,
+                  100 * t.neighbour / total, 100 * t.pairs / total, 100 * t.integration / total, 100 * t.halo / total,
+                  100 * t.migration / total, 100 * (t.output + t.probes) / total,
+                  static_cast<double>(ru.ru_maxrss) * 1024.0 / n);
+  }
+  std::sort(rates.begin(), rates.end());
+  if (comm.root()) std::printf("median %.4g particle-steps/s per rank over %d repeats\n", rates[rates.size() / 2], repeat);
+  return 0;
+}

@@ -1,0 +1,95 @@
+#include "mpi/comm.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace sph::mpi {
+
+Environment::Environment(int& argc, char**& argv) {
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+}
+Environment::~Environment() {
+  int finalized = 0;
+  MPI_Finalized(&finalized);
+  if (!finalized) MPI_Finalize();
+}
+
+Comm::Comm(MPI_Comm parent) {
+  MPI_Comm_dup(parent, &comm_);
+  MPI_Comm_rank(comm_, &rank_);
+  MPI_Comm_size(comm_, &size_);
+}
+Comm::~Comm() {
+  int finalized = 0;
+  MPI_Finalized(&finalized);
+  if (comm_ != MPI_COMM_NULL && !finalized) MPI_Comm_free(&comm_);
+}
+
+double Comm::min(double x) const {
+  double r = 0;
+  MPI_Allreduce(&x, &r, 1, MPI_DOUBLE, MPI_MIN, comm_);
+  return r;
+}
+double Comm::max(double x) const {
+  double r = 0;
+  MPI_Allreduce(&x, &r, 1, MPI_DOUBLE, MPI_MAX, comm_);
+  return r;
+}
+double Comm::sum(double x) const {
+  double r = 0;
+  MPI_Allreduce(&x, &r, 1, MPI_DOUBLE, MPI_SUM, comm_);
+  return r;
+}
+std::uint64_t Comm::sum(std::uint64_t x) const {
+  std::uint64_t r = 0;
+  MPI_Allreduce(&x, &r, 1, MPI_UINT64_T, MPI_SUM, comm_);
+  return r;
+}
+std::uint64_t Comm::max(std::uint64_t x) const {
+  std::uint64_t r = 0;
+  MPI_Allreduce(&x, &r, 1, MPI_UINT64_T, MPI_MAX, comm_);
+  return r;
+}
+void Comm::sum(std::span<double> x) const {
+  MPI_Allreduce(MPI_IN_PLACE, x.data(), static_cast<int>(x.size()), MPI_DOUBLE, MPI_SUM, comm_);
+}
+void Comm::sum(std::span<std::uint64_t> x) const {
+  MPI_Allreduce(MPI_IN_PLACE, x.data(), static_cast<int>(x.size()), MPI_UINT64_T, MPI_SUM, comm_);
+}
+std::uint64_t Comm::exscan(std::uint64_t x) const {
+  std::uint64_t r = 0;
+  MPI_Exscan(&x, &r, 1, MPI_UINT64_T, MPI_SUM, comm_);
+  return rank_ == 0 ? 0 : r;
+}
+bool Comm::any(bool x) const {
+  int in = x ? 1 : 0, out = 0;
+  MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_LOR, comm_);
+  return out != 0;
+}
+void Comm::barrier() const { MPI_Barrier(comm_); }
+std::vector<std::uint64_t> Comm::allgather(std::uint64_t x) const {
+  std::vector<std::uint64_t> r(static_cast<std::size_t>(size_));
+  MPI_Allgather(&x, 1, MPI_UINT64_T, r.data(), 1, MPI_UINT64_T, comm_);
+  return r;
+}
+std::vector<double> Comm::allgather(double x) const {
+  std::vector<double> r(static_cast<std::size_t>(size_));
+  MPI_Allgather(&x, 1, MPI_DOUBLE, r.data(), 1, MPI_DOUBLE, comm_);
+  return r;
+}
+std::string Comm::broadcast(const std::string& s) const {
+  unsigned long n = s.size();
+  MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG, 0, comm_);
+  std::string r = rank_ == 0 ? s : std::string(n, '\0');
+  MPI_Bcast(r.data(), static_cast<int>(n), MPI_CHAR, 0, comm_);
+  return r;
+}
+void Comm::abort(const std::string& msg, int code) const {
+  std::fprintf(stderr, "splitsph: rank %d: %s\n", rank_, msg.c_str());
+  std::fflush(stderr);
+  MPI_Abort(comm_, code);
+  std::abort();
+}
+
+}  // namespace sph::mpi

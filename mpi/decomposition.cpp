@@ -1,0 +1,319 @@
+#include "mpi/decomposition.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace sph::mpi {
+
+namespace {
+constexpr int kTagHalo = 100;
+constexpr int kTagMigrate = 200;
+}  // namespace
+
+template <int Dim>
+BlockDecomposition<Dim>::BlockDecomposition(const Comm& comm, const Geometry& g) : comm_(comm), geom_(g) {
+  grid_.dims.resize(Dim);
+  grid_.periodic.resize(Dim);
+  const double bmin = g.min_cell * g.block_cells;
+  for (int d = 0; d < Dim; ++d) {
+    const double L = g.upper[d] - g.lower[d];
+    grid_.periodic[d] = g.periodic[d];
+    if (g.periodic[d]) {
+      // Whole blocks around a periodic axis: the block grows to L / n >= bmin.
+      const auto n = static_cast<std::int64_t>(std::floor(L / bmin));
+      if (n < 1)
+        throw std::runtime_error("BlockDecomposition: periodic length " + std::to_string(L) +
+                                 " is shorter than one block (" + std::to_string(bmin) + ")");
+      grid_.dims[d] = n;
+      block_size_[d] = L / static_cast<double>(n);
+    } else {
+      grid_.dims[d] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(L / bmin)));
+      block_size_[d] = bmin;
+    }
+  }
+  map_.assign(static_cast<std::size_t>(grid_.count()), 0);
+  update_peers();
+}
+
+template <int Dim>
+std::int64_t BlockDecomposition<Dim>::block_of(const V& x) const {
+  std::int64_t k = 0;
+  for (int d = 0; d < Dim; ++d) {
+    auto c = static_cast<std::int64_t>(std::floor((x[d] - geom_.lower[d]) / block_size_[d]));
+    c = std::clamp<std::int64_t>(c, 0, grid_.dims[static_cast<std::size_t>(d)] - 1);
+    k = k * grid_.dims[static_cast<std::size_t>(d)] + c;
+  }
+  return k;
+}
+
+template <int Dim>
+void BlockDecomposition<Dim>::update_peers() {
+  std::vector<char> is_peer(static_cast<std::size_t>(size()), 0);
+  const std::int64_t n = grid_.count();
+  for (std::int64_t k = 0; k < n; ++k) {
+    if (map_[static_cast<std::size_t>(k)] != rank()) continue;
+    std::array<std::int64_t, Dim> c;
+    std::int64_t r = k;
+    for (int d = Dim - 1; d >= 0; --d) {
+      c[static_cast<std::size_t>(d)] = r % grid_.dims[static_cast<std::size_t>(d)];
+      r /= grid_.dims[static_cast<std::size_t>(d)];
+    }
+    std::array<int, Dim> off;
+    off.fill(-1);
+    while (true) {
+      std::int64_t kk = 0;
+      bool ok = true;
+      for (int d = 0; d < Dim; ++d) {
+        const auto D = grid_.dims[static_cast<std::size_t>(d)];
+        std::int64_t cc = c[static_cast<std::size_t>(d)] + off[static_cast<std::size_t>(d)];
+        if (cc < 0 || cc >= D) {
+          if (!grid_.periodic[static_cast<std::size_t>(d)]) { ok = false; break; }
+          cc = (cc + D) % D;
+        }
+        kk = kk * D + cc;
+      }
+      if (ok) is_peer[static_cast<std::size_t>(map_[static_cast<std::size_t>(kk)])] = 1;
+      int d = Dim - 1;
+      while (d >= 0 && off[static_cast<std::size_t>(d)] == 1) off[static_cast<std::size_t>(d--)] = -1;
+      if (d < 0) break;
+      ++off[static_cast<std::size_t>(d)];
+    }
+  }
+  peers_.clear();
+  for (int p = 0; p < size(); ++p)
+    if (is_peer[static_cast<std::size_t>(p)] && p != rank()) peers_.push_back(p);
+}
+
+template <int Dim>
+std::vector<double> BlockDecomposition<Dim>::allgatherv(const std::vector<double>& x) const {
+  const int n = static_cast<int>(x.size());
+  std::vector<int> counts(static_cast<std::size_t>(size())), displs(static_cast<std::size_t>(size()), 0);
+  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_.raw());
+  for (int p = 1; p < size(); ++p)
+    displs[static_cast<std::size_t>(p)] = displs[static_cast<std::size_t>(p - 1)] + counts[static_cast<std::size_t>(p - 1)];
+  std::vector<double> all(static_cast<std::size_t>(displs.back() + counts.back()));
+  MPI_Allgatherv(x.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, comm_.raw());
+  return all;
+}
+
+template <int Dim>
+void BlockDecomposition<Dim>::initial_partition(const Enumerator& scene) {
+  std::vector<double> cost(static_cast<std::size_t>(grid_.count()), 0.0);
+  scene([&](const V& x, double c) { cost[static_cast<std::size_t>(block_of(x))] += c; });
+  std::vector<int> map;
+  if (comm_.root()) {
+    std::string why;
+    auto m = fail_partition_ ? std::nullopt : partition_blocks(grid_, cost, size(), &why);
+    map = m ? *m : slab_partition(grid_, cost, size());
+  } else {
+    map.resize(cost.size());
+  }
+  MPI_Bcast(map.data(), static_cast<int>(map.size()), MPI_INT, 0, comm_.raw());
+  map_ = std::move(map);
+  update_peers();
+}
+
+template <int Dim>
+MigrationStats BlockDecomposition<Dim>::migrate_to_owners(ParticleSet<Dim>& ps, bool all_peers) {
+  ps.drop_copies();
+  std::vector<int> peers = peers_;
+  bool need_all = all_peers;
+  std::vector<int> owner(ps.n_owned);
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    owner[i] = map_[static_cast<std::size_t>(block_of(ps.x[i]))];
+    if (owner[i] != rank() && !std::binary_search(peers.begin(), peers.end(), owner[i])) need_all = true;
+  }
+  // A particle that jumped past the neighbouring ranks (or a new map) needs
+  // the all-ranks exchange; everyone must agree to take part in it.
+  if (comm_.any(need_all)) {
+    peers.clear();
+    for (int p = 0; p < size(); ++p)
+      if (p != rank()) peers.push_back(p);
+  }
+  CommPlan<Dim> plan;
+  plan.reset(peers);
+  std::vector<char> remove(ps.n_owned, 0);
+  MigrationStats st;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (owner[i] == rank()) continue;
+    const auto it = std::lower_bound(peers.begin(), peers.end(), owner[i]);
+    plan.send_index[static_cast<std::size_t>(it - peers.begin())].push_back(static_cast<std::uint32_t>(i));
+    remove[i] = 1;
+    ++st.sent;
+  }
+  const std::size_t n0 = ps.n_owned;
+  execute(comm_, plan, ps, kMigrate, n0, true, kTagMigrate);
+  st.received = plan.received;
+  // Received particles sit at [n0, n0 + received): mark them kept, remove the sent.
+  remove.resize(n0 + plan.received, 0);
+  ps.n_owned = n0 + plan.received;
+  ps.remove_owned(remove);
+  return st;
+}
+
+template <int Dim>
+MigrationStats BlockDecomposition<Dim>::migrate(ParticleSet<Dim>& ps) {
+  return migrate_to_owners(ps, false);
+}
+
+template <int Dim>
+void BlockDecomposition<Dim>::exchange_halo(ParticleSet<Dim>& ps, double range, unsigned uses) {
+  ps.drop_copies();
+  range_ = range;
+  halo_.reset(peers_);
+  std::array<double, Dim> L;
+  for (int d = 0; d < Dim; ++d) L[static_cast<std::size_t>(d)] = geom_.upper[d] - geom_.lower[d];
+  // Destinations of one particle: (rank, image) pairs, deduplicated.
+  std::vector<std::pair<int, int>> dest;
+  int nimages = 1;
+  for (int d = 0; d < Dim; ++d) nimages *= 3;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    dest.clear();
+    for (int img = 0; img < nimages; ++img) {
+      // Image shift s[d] in {-1, 0, 1} (only on periodic axes).
+      std::array<int, Dim> s;
+      int r = img;
+      bool valid = true;
+      for (int d = 0; d < Dim; ++d) {
+        s[static_cast<std::size_t>(d)] = r % 3 - 1;
+        r /= 3;
+        if (s[static_cast<std::size_t>(d)] != 0 && !geom_.periodic[static_cast<std::size_t>(d)]) valid = false;
+      }
+      if (!valid) continue;
+      // Blocks overlapped by the box [x' - range, x' + range].
+      std::array<std::int64_t, Dim> lo, hi;
+      for (int d = 0; d < Dim; ++d) {
+        const auto D = grid_.dims[static_cast<std::size_t>(d)];
+        const double xd = ps.x[i][d] + s[static_cast<std::size_t>(d)] * L[static_cast<std::size_t>(d)];
+        auto a = static_cast<std::int64_t>(std::floor((xd - range - geom_.lower[d]) / block_size_[d]));
+        auto b = static_cast<std::int64_t>(std::floor((xd + range - geom_.lower[d]) / block_size_[d]));
+        if (geom_.periodic[static_cast<std::size_t>(d)]) {
+          a = std::max<std::int64_t>(a, 0);
+          b = std::min<std::int64_t>(b, D - 1);
+          if (a > b) { valid = false; break; }
+        } else {
+          a = std::clamp<std::int64_t>(a, 0, D - 1);
+          b = std::clamp<std::int64_t>(b, 0, D - 1);
+        }
+        lo[static_cast<std::size_t>(d)] = a;
+        hi[static_cast<std::size_t>(d)] = b;
+      }
+      if (!valid) continue;
+      std::array<std::int64_t, Dim> c = lo;
+      while (true) {
+        std::int64_t k = 0;
+        for (int d = 0; d < Dim; ++d) k = k * grid_.dims[static_cast<std::size_t>(d)] + c[static_cast<std::size_t>(d)];
+        const int owner = map_[static_cast<std::size_t>(k)];
+        if (owner != rank() || img != nimages / 2) {
+          const std::pair<int, int> key{owner, img};
+          if (std::find(dest.begin(), dest.end(), key) == dest.end()) dest.push_back(key);
+        }
+        int d = Dim - 1;
+        while (d >= 0 && c[static_cast<std::size_t>(d)] == hi[static_cast<std::size_t>(d)]) {
+          c[static_cast<std::size_t>(d)] = lo[static_cast<std::size_t>(d)];
+          --d;
+        }
+        if (d < 0) break;
+        ++c[static_cast<std::size_t>(d)];
+      }
+    }
+    for (const auto& [owner, img] : dest) {
+      V shift = V::Zero();
+      int r = img;
+      bool shifted = false;
+      for (int d = 0; d < Dim; ++d) {
+        const int sd = r % 3 - 1;
+        r /= 3;
+        shift[d] = sd * L[static_cast<std::size_t>(d)];
+        shifted = shifted || sd != 0;
+      }
+      if (owner == rank()) {
+        halo_.self_index.push_back(static_cast<std::uint32_t>(i));
+        halo_.self_shift.push_back(shift);
+        continue;
+      }
+      const auto it = std::lower_bound(halo_.peers.begin(), halo_.peers.end(), owner);
+      if (it == halo_.peers.end() || *it != owner)
+        throw std::logic_error("exchange_halo: destination rank " + std::to_string(owner) + " is not a peer");
+      const auto p = static_cast<std::size_t>(it - halo_.peers.begin());
+      halo_.send_index[p].push_back(static_cast<std::uint32_t>(i));
+      halo_.send_shift[p].push_back(shift);
+    }
+  }
+  const std::size_t n0 = ps.n_owned;
+  execute(comm_, halo_, ps, uses, n0, true, kTagHalo);
+  ps.n_halo = halo_.received;
+  // Fields not exchanged are not meaningful on halo entries; mark them.
+  for (std::size_t k = n0; k < ps.size(); ++k) ps.kind[k] = static_cast<std::uint8_t>(Kind::Fluid);
+}
+
+template <int Dim>
+void BlockDecomposition<Dim>::refresh_halo(ParticleSet<Dim>& ps, unsigned uses) {
+  ps.resize(ps.n_local());
+  execute(comm_, halo_, ps, uses, ps.n_owned, false, kTagHalo);
+}
+
+template <int Dim>
+std::vector<double> BlockDecomposition<Dim>::block_cost(const ParticleSet<Dim>& ps) const {
+  std::vector<double> cost(static_cast<std::size_t>(grid_.count()), 0.0);
+  for (std::size_t i = 0; i < ps.n_owned; ++i) cost[static_cast<std::size_t>(block_of(ps.x[i]))] += 1.0;
+  comm_.sum(std::span<double>(cost));
+  return cost;
+}
+
+template <int Dim>
+double BlockDecomposition<Dim>::imbalance(const ParticleSet<Dim>& ps) const {
+  const auto all = comm_.allgather(static_cast<std::uint64_t>(ps.n_owned));
+  const double total = static_cast<double>(std::accumulate(all.begin(), all.end(), std::uint64_t{0}));
+  if (!(total > 0)) return 1.0;
+  return static_cast<double>(*std::max_element(all.begin(), all.end())) / (total / size());
+}
+
+template <int Dim>
+MigrationStats BlockDecomposition<Dim>::set_map(ParticleSet<Dim>& ps, const std::vector<int>& map) {
+  if (map.size() != map_.size()) throw std::invalid_argument("set_map: wrong map size");
+  map_ = map;
+  update_peers();
+  return migrate_to_owners(ps, true);
+}
+
+template <int Dim>
+RebalanceStats BlockDecomposition<Dim>::rebalance(ParticleSet<Dim>& ps, double trigger, bool force) {
+  const auto t0 = std::chrono::steady_clock::now();
+  RebalanceStats st;
+  ps.drop_copies();
+  const auto cost = block_cost(ps);
+  st.imbalance_before = imbalance(ps);
+  st.imbalance_after = st.imbalance_before;
+  if (size() == 1 || (!force && st.imbalance_before <= trigger)) return st;
+  st.attempted = true;
+  std::vector<int> map(map_.size());
+  int adopt = 0;
+  if (comm_.root()) {
+    std::string why;
+    auto fresh = fail_partition_ ? std::nullopt : partition_blocks(grid_, cost, size(), &why);
+    if (fresh) {
+      map = relabel_to_overlap(map_, *fresh, cost, size());
+      adopt = map_imbalance(map, cost, size()) < map_imbalance(map_, cost, size()) ? 1 : 0;
+    }
+  }
+  MPI_Bcast(&adopt, 1, MPI_INT, 0, comm_.raw());
+  if (adopt) {
+    MPI_Bcast(map.data(), static_cast<int>(map.size()), MPI_INT, 0, comm_.raw());
+    const auto m = set_map(ps, map);
+    st.moved = comm_.sum(m.sent);
+    st.changed = true;
+    st.imbalance_after = imbalance(ps);
+  }
+  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return st;
+}
+
+template class BlockDecomposition<2>;
+template class BlockDecomposition<3>;
+
+}  // namespace sph::mpi

@@ -1,0 +1,78 @@
+// The distributed domain: a block grid over the tank (a block is a whole
+// number of neighbour cells), the block -> rank map (every rank holds the
+// same one; METIS builds it), and the halo / migration plans through
+// sph::mpi::CommPlan.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "mpi/comm.hpp"
+#include "mpi/partition.hpp"
+#include "mpi/plan.hpp"
+#include "src/decomposition.hpp"
+
+namespace sph::mpi {
+
+template <int Dim>
+class BlockDecomposition final : public Decomposition<Dim> {
+ public:
+  using V = Vec<Dim>;
+  using typename Decomposition<Dim>::Enumerator;
+
+  struct Geometry {
+    V lower = V::Zero(), upper = V::Zero();  ///< tank box
+    std::array<bool, Dim> periodic{};
+    double min_cell = 1;   ///< smallest neighbour-cell side allowed (2 h_max)
+    int block_cells = 2;   ///< neighbour cells per block side
+  };
+
+  BlockDecomposition(const Comm& comm, const Geometry& g);
+
+  int rank() const override { return comm_.rank(); }
+  int size() const override { return comm_.size(); }
+  double min(double x) const override { return comm_.min(x); }
+  double max(double x) const override { return comm_.max(x); }
+  void sum(std::span<double> x) const override { comm_.sum(x); }
+  std::uint64_t sum(std::uint64_t x) const override { return comm_.sum(x); }
+  std::vector<double> allgatherv(const std::vector<double>& x) const override;
+
+  void initial_partition(const Enumerator& scene) override;
+  bool owns(const V& x) const override { return map_[static_cast<std::size_t>(block_of(x))] == rank(); }
+  MigrationStats migrate(ParticleSet<Dim>& ps) override;
+  void exchange_halo(ParticleSet<Dim>& ps, double range, unsigned uses) override;
+  void refresh_halo(ParticleSet<Dim>& ps, unsigned uses) override;
+  double imbalance(const ParticleSet<Dim>& ps) const override;
+  RebalanceStats rebalance(ParticleSet<Dim>& ps, double trigger, bool force) override;
+
+  // --- inspection and tests ---
+  const std::vector<int>& map() const { return map_; }
+  /// Adopts a map (identical on every rank) and moves particles accordingly.
+  MigrationStats set_map(ParticleSet<Dim>& ps, const std::vector<int>& map);
+  const BlockGrid& grid() const { return grid_; }
+  std::int64_t block_of(const V& x) const;
+  /// Neighbour-cell side per axis (blocks are block_cells cells).
+  V cell_size() const { return block_size_ / static_cast<double>(geom_.block_cells); }
+  V origin() const { return geom_.lower; }
+  /// Per-block cost (owned particles), summed over ranks.
+  std::vector<double> block_cost(const ParticleSet<Dim>& ps) const;
+  /// Replaces METIS by a failing stub (tests of the fallback).
+  void inject_partition_failure(bool on) { fail_partition_ = on; }
+
+ private:
+  void update_peers();
+  MigrationStats migrate_to_owners(ParticleSet<Dim>& ps, bool all_peers);
+
+  const Comm& comm_;
+  Geometry geom_;
+  V block_size_;
+  BlockGrid grid_;
+  std::vector<int> map_;
+  std::vector<int> peers_;  ///< ranks owning blocks adjacent to ours (symmetric)
+  CommPlan<Dim> halo_;
+  double range_ = 0;
+  bool fail_partition_ = false;
+};
+
+}  // namespace sph::mpi

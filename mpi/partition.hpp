@@ -1,0 +1,42 @@
+// METIS partitioning of the coarse block graph (no SPH here).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sph::mpi {
+
+/// A regular grid of blocks: dims[d] blocks along axis d, periodic flags.
+struct BlockGrid {
+  std::vector<std::int64_t> dims;
+  std::vector<bool> periodic;
+  std::int64_t count() const {
+    std::int64_t n = 1;
+    for (auto d : dims) n *= d;
+    return n;
+  }
+};
+
+/// Partitions the blocks into nparts with METIS_PartGraphKway (face
+/// adjacency, periodic wrap included; vertex weight = cost, edge weight =
+/// the smaller cost of the two blocks + 1, i.e. the particles near the
+/// interface). Returns nullopt (with the reason in *why) when METIS fails or
+/// a part ends up without cost.
+std::optional<std::vector<int>> partition_blocks(const BlockGrid& grid, const std::vector<double>& cost,
+                                                 int nparts, std::string* why);
+
+/// Slab decomposition along axis 0 with equal cost per slab (reference for
+/// partition-quality comparisons, and the fallback of the first map).
+std::vector<int> slab_partition(const BlockGrid& grid, const std::vector<double>& cost, int nparts);
+
+/// Renames the parts of `fresh` so that they overlap `old` as much as possible
+/// (greedy on the cost-weighted overlap matrix): fewer particles move.
+std::vector<int> relabel_to_overlap(const std::vector<int>& old, const std::vector<int>& fresh,
+                                    const std::vector<double>& cost, int nparts);
+
+/// max/mean of the per-part cost.
+double map_imbalance(const std::vector<int>& map, const std::vector<double>& cost, int nparts);
+
+}  // namespace sph::mpi

@@ -1,0 +1,115 @@
+// Tank boundaries: walls by mirror (ghost) particles, per side no-slip or
+// free-slip, corners by double mirrors; open sides; periodic axes (their
+// images come from the decomposition's halo, not from here).
+//
+// Ghost of particle j across a set S of walls (one per axis, |S| = 1 or, at a
+// corner, 2 in 2D):
+//   position  x_g[d] = 2 w_d - x_j[d] for every d in S;
+//   velocity  the normal components reversed (impermeable wall): this is the
+//             velocity of the continuity equation and of the pressure terms.
+//             The viscous terms (artificial and laminar viscosity) see
+//             `vvisc`: reflected across each wall of S in turn with that
+//             wall's rule, free-slip reversing the normal component, no-slip
+//             all of them (zero velocity at the wall; Libersky et al. 1993).
+//             At a no-slip corner the double mirror thus keeps v, so that the
+//             interpolated velocity vanishes on both walls. Imposing no-slip
+//             only in the viscous terms follows Adami, Hu & Adams (2012):
+//             reversing the tangential velocity in the continuity equation
+//             too makes a spurious density source from the tangential
+//             velocity gradient along the wall, and a tank at rest with
+//             alpha = 0.1 then goes unstable after ~1 s (measured);
+//   pressure  p_g = p_j + rho_j g.(x_g - x_j): the hydrostatic part is
+//             extrapolated so that a fluid at rest is in equilibrium at the
+//             wall (as Adami et al. 2012 do for dummy particles), and the
+//             density follows from the equation of state; m, h as j.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "src/config.hpp"
+#include "src/eos.hpp"
+#include "src/particles.hpp"
+
+namespace sph {
+
+template <int Dim>
+struct Walls {
+  using V = Vec<Dim>;
+  V lower = V::Zero(), upper = V::Zero();
+  std::array<std::array<BoundaryType, 2>, Dim> type{};
+
+  bool is_wall(int d, int s) const {
+    return type[d][s] == BoundaryType::NoSlip || type[d][s] == BoundaryType::FreeSlip;
+  }
+  bool periodic(int d) const { return type[d][0] == BoundaryType::Periodic; }
+  double plane(int d, int s) const { return s == 0 ? lower[d] : upper[d]; }
+  /// Signed distance of x inside the wall (d, s): > 0 inside the tank.
+  double distance(const V& x, int d, int s) const { return s == 0 ? x[d] - lower[d] : upper[d] - x[d]; }
+};
+
+template <int Dim>
+Walls<Dim> make_walls(const CaseConfig& c) {
+  Walls<Dim> w;
+  for (int d = 0; d < Dim; ++d) {
+    w.lower[d] = c.lower[static_cast<std::size_t>(d)];
+    w.upper[d] = c.upper[static_cast<std::size_t>(d)];
+    w.type[d] = c.boundary[static_cast<std::size_t>(d)];
+  }
+  return w;
+}
+
+/// Appends mirror ghosts of every entry [0, n_local()) within `range` of a
+/// wall (range = support radius 2 h_max). Entries must have p set.
+template <int Dim>
+void add_wall_ghosts(ParticleSet<Dim>& ps, const Walls<Dim>& walls, double range, const TaitEos& eos,
+                     const Vec<Dim>& g) {
+  using V = Vec<Dim>;
+  const std::size_t n = ps.n_local();
+  ps.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    // Walls this entry is near, at most one per axis.
+    std::array<int, Dim> side;
+    int near = 0;
+    for (int d = 0; d < Dim; ++d) {
+      side[d] = -1;
+      for (int s = 0; s < 2; ++s)
+        if (walls.is_wall(d, s) && walls.distance(ps.x[j], d, s) < range) side[d] = s;
+      if (side[d] >= 0) ++near;
+    }
+    if (near == 0) continue;
+    // Every non-empty subset of the near walls.
+    for (unsigned mask = 1; mask < (1u << Dim); ++mask) {
+      bool ok = true;
+      unsigned code = 0;
+      for (int d = 0; d < Dim; ++d) {
+        if (!(mask & (1u << d))) continue;
+        if (side[d] < 0) { ok = false; break; }
+        code |= 1u << (2 * d + side[d]);
+      }
+      if (!ok) continue;
+      V xg = ps.x[j];
+      V vg = ps.v[j];
+      V vv = ps.v[j];
+      for (int d = 0; d < Dim; ++d) {
+        if (!(mask & (1u << d))) continue;
+        xg[d] = 2.0 * walls.plane(d, side[d]) - xg[d];
+        vg[d] = -vg[d];
+        if (walls.type[d][side[d]] == BoundaryType::NoSlip) vv = -vv;
+        else vv[d] = -vv[d];
+      }
+      const double pg = ps.p[j] + ps.rho[j] * g.dot(xg - ps.x[j]);
+      const std::size_t k = ps.append_copy(j);
+      ps.id[k] = ids::ghost(ps.id[j], code);
+      ps.x[k] = xg;
+      ps.v[k] = vg;
+      ps.vvisc[k] = vv;
+      ps.p[k] = pg;
+      ps.rho[k] = eos.density(pg);
+      ps.kind[k] = static_cast<std::uint8_t>(Kind::WallGhost);
+    }
+  }
+}
+
+}  // namespace sph

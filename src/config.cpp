@@ -1,0 +1,545 @@
+#include "src/config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <set>
+#include <sstream>
+
+namespace sph {
+namespace {
+
+struct Ctx {
+  std::string file;
+  std::set<std::string> overridden;  ///< key paths given by --set
+};
+
+std::string join(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+/// One YAML mapping being read: every key read is recorded, the rest are
+/// unknown keys and an error in finish(). Every value read (or defaulted) is
+/// also stored in `resolved`.
+class Section {
+ public:
+  Section(const Ctx& ctx, YAML::Node node, std::string path, YAML::Node resolved)
+      : ctx_(ctx), node_(node), path_(std::move(path)), resolved_(resolved) {
+    if (node_ && !node_.IsNull() && !node_.IsMap()) fail(node_, path_, "expected a mapping");
+  }
+
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& key_path,
+                         const std::string& what) const {
+    std::ostringstream s;
+    s << ctx_.file;
+    bool from_set = false;
+    for (const auto& o : ctx_.overridden)
+      if (key_path == o || key_path.starts_with(o + ".")) from_set = true;
+    if (from_set) {
+      s << ": --set " << key_path;
+    } else if (at && !at.Mark().is_null()) {
+      s << ":" << at.Mark().line + 1;
+    } else if (node_ && !node_.Mark().is_null()) {
+      s << ":" << node_.Mark().line + 1;
+    }
+    s << ": key '" << key_path << "': " << what;
+    throw ConfigError(s.str());
+  }
+
+  /// The value of `key`, or an undefined node (operator! true) when absent.
+  /// Looked up through a const node: yaml-cpp's non-const operator[] inserts.
+  YAML::Node raw(const std::string& key) {
+    seen_.insert(key);
+    const YAML::Node& cn = node_;
+    if (!cn || !cn.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+    return cn[key];
+  }
+
+  double number(const std::string& key, std::optional<double> def,
+                std::function<bool(double)> ok = nullptr, const char* range = "") {
+    const std::string kp = join(path_, key);
+    YAML::Node n = raw(key);
+    double v = 0;
+    if (!n) {
+      if (!def) fail(node_, kp, "missing (required)");
+      v = *def;
+    } else {
+      if (!n.IsScalar()) fail(n, kp, "expected a number");
+      try {
+        v = n.as<double>();
+      } catch (const YAML::Exception&) {
+        fail(n, kp, "expected a number, got '" + n.Scalar() + "'");
+      }
+      if (!std::isfinite(v)) fail(n, kp, "must be finite");
+    }
+    if (ok && !ok(v)) {
+      std::ostringstream s;
+      s << "value " << v << " out of range (" << range << ")";
+      fail(n, kp, s.str());
+    }
+    resolved_[key] = v;
+    return v;
+  }
+
+  std::int64_t integer(const std::string& key, std::optional<std::int64_t> def,
+                       std::function<bool(std::int64_t)> ok = nullptr, const char* range = "") {
+    const std::string kp = join(path_, key);
+    YAML::Node n = raw(key);
+    std::int64_t v = 0;
+    if (!n) {
+      if (!def) fail(node_, kp, "missing (required)");
+      v = *def;
+    } else {
+      if (!n.IsScalar()) fail(n, kp, "expected an integer");
+      try {
+        v = n.as<std::int64_t>();
+      } catch (const YAML::Exception&) {
+        fail(n, kp, "expected an integer, got '" + n.Scalar() + "'");
+      }
+    }
+    if (ok && !ok(v)) fail(n, kp, std::string("value ") + std::to_string(v) + " out of range (" + range + ")");
+    resolved_[key] = v;
+    return v;
+  }
+
+  bool boolean(const std::string& key, bool def) {
+    const std::string kp = join(path_, key);
+    YAML::Node n = raw(key);
+    bool v = def;
+    if (n) {
+      if (!n.IsScalar()) fail(n, kp, "expected true or false");
+      try {
+        v = n.as<bool>();
+      } catch (const YAML::Exception&) {
+        fail(n, kp, "expected true or false, got '" + n.Scalar() + "'");
+      }
+    }
+    resolved_[key] = v;
+    return v;
+  }
+
+  std::string choice(const std::string& key, std::optional<std::string> def,
+                     const std::vector<std::string>& allowed) {
+    const std::string kp = join(path_, key);
+    YAML::Node n = raw(key);
+    std::string v;
+    if (!n) {
+      if (!def) fail(node_, kp, "missing (required)");
+      v = *def;
+    } else {
+      if (!n.IsScalar()) fail(n, kp, "expected a string");
+      v = n.Scalar();
+    }
+    bool found = allowed.empty();
+    for (const auto& a : allowed) found = found || a == v;
+    if (!found) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : " | ") + a;
+      fail(n, kp, "'" + v + "' is not one of: " + list);
+    }
+    resolved_[key] = v;
+    return v;
+  }
+
+  std::vector<double> vector(const std::string& key, std::size_t len,
+                             std::optional<std::vector<double>> def) {
+    const std::string kp = join(path_, key);
+    YAML::Node n = raw(key);
+    std::vector<double> v;
+    if (!n) {
+      if (!def) fail(node_, kp, "missing (required)");
+      v = *def;
+    } else {
+      if (!n.IsSequence() || n.size() != len)
+        fail(n, kp, "expected a list of " + std::to_string(len) + " numbers");
+      for (std::size_t i = 0; i < len; ++i) {
+        try {
+          v.push_back(n[i].as<double>());
+        } catch (const YAML::Exception&) {
+          fail(n, kp, "expected a list of " + std::to_string(len) + " numbers");
+        }
+        if (!std::isfinite(v.back())) fail(n, kp, "must be finite");
+      }
+    }
+    YAML::Node out(YAML::NodeType::Sequence);
+    for (double x : v) out.push_back(x);
+    out.SetStyle(YAML::EmitterStyle::Flow);
+    resolved_[key] = out;
+    return v;
+  }
+
+  Section sub(const std::string& key) {
+    YAML::Node n = raw(key);
+    YAML::Node r = resolved_[key];
+    if (!r || !r.IsMap()) {
+      resolved_[key] = YAML::Node(YAML::NodeType::Map);
+    }
+    return Section(ctx_, n, join(path_, key), resolved_[key]);
+  }
+
+  void set_resolved(const std::string& key, const YAML::Node& v) { resolved_[key] = v; }
+
+  void finish() const {
+    if (!node_ || !node_.IsMap()) return;
+    for (auto it = node_.begin(); it != node_.end(); ++it) {
+      const std::string k = it->first.Scalar();
+      if (!seen_.count(k)) fail(it->first, join(path_, k), "unknown key");
+    }
+  }
+
+  const std::string& path() const { return path_; }
+  YAML::Node node() const { return node_; }
+
+ private:
+  const Ctx& ctx_;
+  YAML::Node node_;
+  std::string path_;
+  YAML::Node resolved_;
+  std::set<std::string> seen_;
+};
+
+const auto positive = [](double v) { return v > 0; };
+const auto nonneg = [](double v) { return v >= 0; };
+
+BoundaryType parse_boundary(Section& s, const std::string& key) {
+  const std::string v = s.choice(key, std::string("no_slip"), {"no_slip", "free_slip", "open", "periodic"});
+  if (v == "no_slip") return BoundaryType::NoSlip;
+  if (v == "free_slip") return BoundaryType::FreeSlip;
+  if (v == "open") return BoundaryType::Open;
+  return BoundaryType::Periodic;
+}
+
+void apply_override(YAML::Node& root, const std::string& file, const std::string& spec,
+                    std::set<std::string>& overridden) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError(file + ": --set '" + spec + "': expected key.path=value");
+  const std::string path = spec.substr(0, eq);
+  const std::string value = spec.substr(eq + 1);
+  YAML::Node val;
+  try {
+    val = YAML::Load(value);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file + ": --set " + path + ": cannot parse value '" + value + "'");
+  }
+  std::vector<std::string> parts;
+  std::stringstream ss(path);
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  // Walk with a chain of nodes; yaml-cpp nodes are references into the tree.
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node cur = chain.back();
+    const std::string& p = parts[i];
+    if (cur.IsSequence()) {
+      std::size_t idx = 0;
+      try {
+        idx = std::stoul(p);
+      } catch (...) {
+        throw ConfigError(file + ": --set " + path + ": '" + p + "' is not a list index");
+      }
+      if (idx >= cur.size())
+        throw ConfigError(file + ": --set " + path + ": index " + p + " past the end of the list");
+      chain.push_back(cur[idx]);
+    } else {
+      chain.push_back(cur[p]);
+    }
+  }
+  YAML::Node last = chain.back();
+  if (last.IsSequence()) {
+    std::size_t idx = 0;
+    try {
+      idx = std::stoul(parts.back());
+    } catch (...) {
+      throw ConfigError(file + ": --set " + path + ": '" + parts.back() + "' is not a list index");
+    }
+    if (idx >= last.size())
+      throw ConfigError(file + ": --set " + path + ": index past the end of the list");
+    last[idx] = val;
+  } else {
+    last[parts.back()] = val;
+  }
+  overridden.insert(path);
+}
+
+CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
+  CaseConfig c;
+  c.file = ctx.file;
+  c.resolved = YAML::Node(YAML::NodeType::Map);
+  if (!root || !root.IsMap()) throw ConfigError(ctx.file + ": a case file must be a YAML mapping");
+  Section top(ctx, root, "", c.resolved);
+  c.name = top.choice("name", std::nullopt, {});
+  if (c.name.empty() || c.name.find('/') != std::string::npos)
+    top.fail(root["name"], "name", "must be a non-empty name without '/'");
+  c.dimension = static_cast<int>(top.integer("dimension", 2, [](std::int64_t d) { return d == 2; },
+                                             "only 2 is built in this version"));
+  const auto D = static_cast<std::size_t>(c.dimension);
+
+  {  // tank
+    Section t = top.sub("tank");
+    c.lower = t.vector("lower", D, std::nullopt);
+    c.upper = t.vector("upper", D, std::nullopt);
+    for (std::size_t d = 0; d < D; ++d)
+      if (!(c.upper[d] > c.lower[d])) t.fail(t.node()["upper"], "tank.upper", "must be above tank.lower on every axis");
+    Section b = t.sub("boundaries");
+    const char* axes[] = {"x", "y", "z"};
+    c.boundary.resize(D);
+    for (std::size_t d = 0; d < D; ++d) {
+      c.boundary[d][0] = parse_boundary(b, std::string(axes[d]) + "_min");
+      c.boundary[d][1] = parse_boundary(b, std::string(axes[d]) + "_max");
+      if ((c.boundary[d][0] == BoundaryType::Periodic) != (c.boundary[d][1] == BoundaryType::Periodic))
+        b.fail(b.node(), "tank.boundaries." + std::string(axes[d]) + "_max",
+               "periodic must be set on both sides of an axis");
+    }
+    b.finish();
+    t.finish();
+  }
+
+  c.gravity = top.vector("gravity", D, std::vector<double>(D, 0.0));
+
+  {  // resolution
+    Section r = top.sub("resolution");
+    c.dx = r.number("dx", std::nullopt, positive, "> 0");
+    c.h_over_dx = r.number("h_over_dx", 1.3, [](double v) { return v >= 0.5 && v <= 4; }, "0.5 .. 4");
+    r.finish();
+  }
+
+  {  // blocks
+    YAML::Node bl = top.raw("blocks");
+    if (!bl || !bl.IsSequence() || bl.size() == 0)
+      top.fail(bl, "blocks", "expected a non-empty list of fluid blocks");
+    YAML::Node rb(YAML::NodeType::Sequence);
+    for (std::size_t i = 0; i < bl.size(); ++i) {
+      YAML::Node ri(YAML::NodeType::Map);
+      Section s(ctx, bl[i], "blocks." + std::to_string(i), ri);
+      BlockSpec b;
+      const std::string shape = s.choice("shape", std::nullopt, {"rectangle", "circle"});
+      b.dx = s.number("dx", c.dx, positive, "> 0");
+      b.velocity = s.vector("velocity", D, std::vector<double>(D, 0.0));
+      if (shape == "rectangle") {
+        b.shape = BlockSpec::Shape::Rectangle;
+        b.lower = s.vector("lower", D, std::nullopt);
+        b.upper = s.vector("upper", D, std::nullopt);
+        for (std::size_t d = 0; d < D; ++d) {
+          if (!(b.upper[d] > b.lower[d])) s.fail(bl[i]["upper"], s.path() + ".upper", "must be above lower");
+          if (b.lower[d] < c.lower[d] - 1e-9 || b.upper[d] > c.upper[d] + 1e-9)
+            s.fail(bl[i]["lower"], s.path(), "fluid block lies outside the tank");
+        }
+      } else {
+        b.shape = BlockSpec::Shape::Circle;
+        b.center = s.vector("center", D, std::nullopt);
+        b.radius = s.number("radius", std::nullopt, positive, "> 0");
+        const std::string layout = s.choice("layout", std::string("rings"), {"rings", "lattice"});
+        b.layout = layout == "rings" ? BlockSpec::Layout::Rings : BlockSpec::Layout::Lattice;
+        for (std::size_t d = 0; d < D; ++d)
+          if (b.center[d] - b.radius < c.lower[d] - 1e-9 || b.center[d] + b.radius > c.upper[d] + 1e-9)
+            s.fail(bl[i]["center"], s.path(), "fluid block lies outside the tank");
+      }
+      s.finish();
+      c.blocks.push_back(b);
+      rb.push_back(ri);
+    }
+    top.set_resolved("blocks", rb);
+  }
+
+  {  // fluid
+    Section f = top.sub("fluid");
+    c.rho0 = f.number("density", 1000.0, positive, "> 0");
+    c.gamma = f.number("gamma", 7.0, [](double v) { return v >= 1; }, ">= 1");
+    c.mach = f.number("mach", 0.1, [](double v) { return v > 0 && v < 1; }, "0 < mach < 1");
+    // Reference speed of the Mach rule: sqrt(2 g H), H = fluid height above the tank floor.
+    double top_y = -1e300;
+    const std::size_t up = D - 1;
+    for (const auto& b : c.blocks)
+      top_y = std::max(top_y, b.shape == BlockSpec::Shape::Rectangle ? b.upper[up] : b.center[up] + b.radius);
+    double g = 0;
+    for (double x : c.gravity) g += x * x;
+    g = std::sqrt(g);
+    const double vref_auto = std::sqrt(2.0 * g * (top_y - c.lower[up]));
+    c.reference_speed = f.number("reference_speed", vref_auto, nonneg, ">= 0");
+    double c0 = c.reference_speed / c.mach;
+    c0 = f.number("sound_speed", c0, positive, "> 0 (give it when there is no gravity)");
+    c.c0 = c0;
+    c.clamp_negative_pressure = f.choice("negative_pressure", std::string("allow"), {"allow", "clamp"}) == "clamp";
+    c.hydrostatic_start = f.choice("initial_pressure", std::string("hydrostatic"), {"hydrostatic", "zero"}) == "hydrostatic";
+    f.finish();
+  }
+
+  {  // viscosity
+    Section v = top.sub("viscosity");
+    c.av_alpha = v.number("alpha", 0.1, nonneg, ">= 0");
+    c.av_beta = v.number("beta", 0.0, nonneg, ">= 0");
+    c.nu = v.number("laminar", 0.0, nonneg, ">= 0 (kinematic viscosity, m^2/s; 0 = off)");
+    v.finish();
+  }
+
+  {  // time
+    Section t = top.sub("time");
+    c.t_end = t.number("end", std::nullopt, positive, "> 0");
+    c.cfl = t.number("cfl", 0.2, [](double v) { return v > 0 && v <= 1; }, "0 < cfl <= 1");
+    c.max_steps = static_cast<std::uint64_t>(t.integer("max_steps", 0, [](std::int64_t v) { return v >= 0; }, ">= 0"));
+    t.finish();
+  }
+
+  {  // refinement
+    Section r = top.sub("refinement");
+    auto& R = c.refinement;
+    R.mode = r.choice("mode", std::string("none"), {"none", "dynamic", "static"});
+    R.criterion = r.choice("criterion", std::string("velocity"), {"velocity", "zone"});
+    R.velocity_threshold = r.number("velocity_threshold", 10.0, positive, "> 0");
+    R.epsilon = r.number("epsilon", 0.55, [](double v) { return v > 0 && v < 1; }, "0 < epsilon < 1");
+    R.alpha = r.number("alpha", 0.7, [](double v) { return v > 0 && v <= 1; }, "0 < alpha <= 1");
+    R.pattern = r.choice("pattern", std::string("aligned"), {"aligned", "random_rotation"});
+    R.seed = static_cast<std::uint64_t>(r.integer("seed", 12345, [](std::int64_t v) { return v >= 0; }, ">= 0"));
+    R.max_level = static_cast<int>(r.integer("max_level", 1, [](std::int64_t v) { return v >= 1 && v <= 7; }, "1 .. 7"));
+    R.every = static_cast<int>(r.integer("every", 1, [](std::int64_t v) { return v >= 1; }, ">= 1 steps"));
+    YAML::Node zn = r.raw("zones");
+    YAML::Node rz(YAML::NodeType::Sequence);
+    if (zn) {
+      if (!zn.IsSequence()) r.fail(zn, "refinement.zones", "expected a list of boxes");
+      for (std::size_t i = 0; i < zn.size(); ++i) {
+        YAML::Node ri(YAML::NodeType::Map);
+        Section s(ctx, zn[i], "refinement.zones." + std::to_string(i), ri);
+        ZoneSpec z{s.vector("lower", D, std::nullopt), s.vector("upper", D, std::nullopt)};
+        s.finish();
+        R.zones.push_back(z);
+        rz.push_back(ri);
+      }
+    }
+    r.set_resolved("zones", rz);
+    if (R.mode != "none" && R.criterion == "zone" && R.zones.empty())
+      r.fail(r.node(), "refinement.zones", "criterion 'zone' needs at least one zone");
+    r.finish();
+  }
+
+  {  // output
+    Section o = top.sub("output");
+    auto& O = c.output;
+    O.snapshot_every = o.number("snapshot_every", 0.0, nonneg, ">= 0 simulated seconds");
+    O.checkpoint_every = o.number("checkpoint_every", 0.0, nonneg, ">= 0 simulated seconds");
+    O.diagnostics_every = static_cast<int>(o.integer("diagnostics_every", 1, [](std::int64_t v) { return v >= 1; }, ">= 1 steps"));
+    O.progress_interval = o.number("progress_interval", 1.0, nonneg, ">= 0 wall seconds");
+    Section p = o.sub("probes");
+    Section sf = p.sub("surge_front");
+    O.surge_front = sf.boolean("enabled", false);
+    O.surge_origin = sf.number("origin", c.lower[0]);
+    O.surge_Z0 = sf.number("Z0", 1.0, positive, "> 0");
+    O.surge_H0 = sf.number("H0", 1.0, positive, "> 0");
+    sf.finish();
+    YAML::Node wh = p.raw("water_height");
+    YAML::Node rw(YAML::NodeType::Sequence);
+    if (wh) {
+      if (!wh.IsSequence()) p.fail(wh, "output.probes.water_height", "expected a list of x positions");
+      for (std::size_t i = 0; i < wh.size(); ++i) {
+        double x = 0;
+        try {
+          x = wh[i].as<double>();
+        } catch (const YAML::Exception&) {
+          p.fail(wh[i], "output.probes.water_height", "expected a list of numbers");
+        }
+        if (x < c.lower[0] || x > c.upper[0]) p.fail(wh[i], "output.probes.water_height", "probe outside the tank");
+        O.water_height.push_back(x);
+        rw.push_back(x);
+      }
+    }
+    rw.SetStyle(YAML::EmitterStyle::Flow);
+    p.set_resolved("water_height", rw);
+    p.finish();
+    o.finish();
+  }
+
+  {  // decomposition
+    Section d = top.sub("decomposition");
+    auto& Dc = c.decomposition;
+    Dc.rebalance_trigger = d.number("rebalance_trigger", 1.05, [](double v) { return v >= 1; }, ">= 1");
+    Dc.block_cells = static_cast<int>(d.integer("block_cells", 2, [](std::int64_t v) { return v >= 1 && v <= 64; }, "1 .. 64"));
+    Dc.rebalance_every = static_cast<int>(d.integer("rebalance_every", 0, [](std::int64_t v) { return v >= 0; }, ">= 0"));
+    d.finish();
+  }
+
+  // Cross-key checks.
+  if (c.refinement.mode != "none" && c.refinement.max_level < 1)
+    throw ConfigError(ctx.file + ": refinement.max_level must be >= 1");
+  top.finish();
+  return c;
+}
+
+}  // namespace
+
+CaseConfig parse_case(const std::string& text, const std::string& name_for_errors,
+                      const std::vector<std::string>& overrides) {
+  Ctx ctx{name_for_errors, {}};
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(name_for_errors + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  if (!root || !root.IsMap()) throw ConfigError(name_for_errors + ": a case file must be a YAML mapping");
+  for (const auto& o : overrides) apply_override(root, name_for_errors, o, ctx.overridden);
+  return parse_root(root, ctx);
+}
+
+CaseConfig load_case(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open the case file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_case(ss.str(), path, overrides);
+}
+
+namespace {
+std::string json_string(const std::string& s) {
+  std::string r = "\"";
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') r += '\\';
+    if (ch == '\n') { r += "\\n"; continue; }
+    r += ch;
+  }
+  return r + "\"";
+}
+bool is_number(const std::string& s) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  std::strtod(s.c_str(), &end);
+  return end && *end == '\0';
+}
+}  // namespace
+
+std::string yaml_to_json(const YAML::Node& n, int indent) {
+  const std::string pad(static_cast<std::size_t>(indent + 2), ' ');
+  const std::string pad0(static_cast<std::size_t>(indent), ' ');
+  if (!n || n.IsNull()) return "null";
+  if (n.IsScalar()) {
+    const std::string& s = n.Scalar();
+    if (s == "true" || s == "false") return s;
+    if (is_number(s)) return s;
+    return json_string(s);
+  }
+  std::string r;
+  if (n.IsSequence()) {
+    r = "[";
+    for (std::size_t i = 0; i < n.size(); ++i) r += (i ? ", " : "") + yaml_to_json(n[i], indent + 2);
+    return r + "]";
+  }
+  r = "{\n";
+  bool first = true;
+  for (auto it = n.begin(); it != n.end(); ++it) {
+    if (!first) r += ",\n";
+    first = false;
+    r += pad + json_string(it->first.Scalar()) + ": " + yaml_to_json(it->second, indent + 2);
+  }
+  return r + "\n" + pad0 + "}";
+}
+
+const char* to_string(BoundaryType b) {
+  switch (b) {
+    case BoundaryType::NoSlip: return "no_slip";
+    case BoundaryType::FreeSlip: return "free_slip";
+    case BoundaryType::Open: return "open";
+    case BoundaryType::Periodic: return "periodic";
+  }
+  return "?";
+}
+
+}  // namespace sph

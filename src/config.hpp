@@ -1,0 +1,114 @@
+// A case: one YAML file (see cases/reference.yaml for every key), with
+// command-line overrides (--set key.path=value). Parsing validates every key
+// (type, range, unknown keys) before a run starts; errors carry the file,
+// line and key path. The resolved parameters (defaults filled in, derived
+// values such as the sound speed) are kept as YAML to be written next to the
+// run's output.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace sph {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class BoundaryType { NoSlip, FreeSlip, Open, Periodic };
+
+struct BlockSpec {
+  enum class Shape { Rectangle, Circle } shape = Shape::Rectangle;
+  enum class Layout { Lattice, Rings } layout = Layout::Lattice;
+  std::vector<double> lower, upper;  ///< rectangle corners [m]
+  std::vector<double> center;        ///< circle centre [m]
+  double radius = 0;                 ///< circle radius [m]
+  double dx = 0;                     ///< spacing [m] (default resolution.dx)
+  std::vector<double> velocity;      ///< initial velocity [m/s]
+};
+
+struct ZoneSpec {
+  std::vector<double> lower, upper;
+};
+
+struct CaseConfig {
+  std::string name;
+  std::string file;
+  int dimension = 2;
+
+  // tank: the box that holds the fluid; one boundary type per side
+  std::vector<double> lower, upper;
+  std::vector<std::array<BoundaryType, 2>> boundary;  ///< [axis][0 = min, 1 = max]
+
+  // fluid and equation of state (Tait, METHOD.md)
+  double rho0 = 1000;
+  double gamma = 7;
+  double mach = 0.1;
+  double reference_speed = 0;  ///< resolved: given or sqrt(2 g H)
+  double c0 = 0;               ///< resolved sound speed [m/s]
+  bool hydrostatic_start = true;
+  bool clamp_negative_pressure = false;  ///< fluid.negative_pressure: clamp
+  std::vector<double> gravity;
+
+  double dx = 0;
+  double h_over_dx = 1.3;
+
+  double av_alpha = 0.1, av_beta = 0.0;  ///< Monaghan artificial viscosity
+  double nu = 0;                         ///< laminar kinematic viscosity [m^2/s], 0 = off
+
+  double t_end = 0;
+  double cfl = 0.2;
+  std::uint64_t max_steps = 0;  ///< 0 = no limit
+
+  std::vector<BlockSpec> blocks;
+
+  struct Refinement {
+    std::string mode = "none";  ///< none | dynamic | static
+    std::string criterion = "velocity";
+    double velocity_threshold = 10;
+    std::vector<ZoneSpec> zones;
+    double epsilon = 0.55, alpha = 0.7;
+    std::string pattern = "aligned";
+    std::uint64_t seed = 12345;
+    int max_level = 1;
+    int every = 1;  ///< steps between refinement waves
+  } refinement;
+
+  struct Output {
+    double snapshot_every = 0;    ///< simulated seconds, 0 = off
+    double checkpoint_every = 0;  ///< simulated seconds, 0 = off
+    int diagnostics_every = 1;    ///< steps
+    double progress_interval = 1; ///< wall seconds between progress lines
+    bool surge_front = false;
+    double surge_origin = 0, surge_Z0 = 1, surge_H0 = 1;
+    std::vector<double> water_height;  ///< probe x positions [m]
+  } output;
+
+  struct Decomposition {
+    double rebalance_trigger = 1.05;
+    int block_cells = 2;      ///< neighbour cells per block edge
+    int rebalance_every = 0;  ///< steps, 0 = only after refinement waves
+  } decomposition;
+
+  YAML::Node resolved;  ///< every parameter as used, defaults included
+};
+
+/// Parses `path` with overrides "key.path=value" applied before validation.
+/// Throws ConfigError naming the file, line and key.
+CaseConfig load_case(const std::string& path, const std::vector<std::string>& overrides);
+/// Same from a YAML text (tests); `name_for_errors` stands in for the file.
+CaseConfig parse_case(const std::string& text, const std::string& name_for_errors,
+                      const std::vector<std::string>& overrides);
+
+/// YAML node to JSON text (for run.json).
+std::string yaml_to_json(const YAML::Node& n, int indent = 0);
+
+const char* to_string(BoundaryType b);
+
+}  // namespace sph

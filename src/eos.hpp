@@ -1,0 +1,28 @@
+// Tait equation of state (Monaghan 1994; METHOD.md):
+//   p = B ((rho/rho0)^gamma - 1),  B = c0^2 rho0 / gamma,
+//   c(rho) = sqrt(dp/drho) = c0 (rho/rho0)^((gamma-1)/2).
+// Optionally clamped at p >= p_min (fluid.negative_pressure: clamp, p_min =
+// 0): no tension, which keeps a spreading free-surface front from pulling
+// itself through a wall (see README, "Boundary treatment").
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sph {
+
+struct TaitEos {
+  double rho0 = 1000;  ///< reference density [kg/m^Dim]
+  double c0 = 1;       ///< reference sound speed [m/s]
+  double gamma = 7;
+  double p_min = -std::numeric_limits<double>::infinity();  ///< clamp [Pa]
+
+  double B() const { return c0 * c0 * rho0 / gamma; }
+  double pressure(double rho) const { return std::max(p_min, B() * (std::pow(rho / rho0, gamma) - 1.0)); }
+  /// Inverse of the unclamped law: the density whose pressure is p (p > -B).
+  double density(double p) const { return rho0 * std::pow(1.0 + p / B(), 1.0 / gamma); }
+  double sound_speed(double rho) const { return c0 * std::pow(rho / rho0, 0.5 * (gamma - 1.0)); }
+};
+
+}  // namespace sph

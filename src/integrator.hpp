@@ -1,0 +1,90 @@
+// Time integration: kick-drift-kick leapfrog (velocity Verlet), one force
+// evaluation per step, with a predicted velocity and density for the
+// evaluation (as in Gadget-2, Springel 2005, sec. 4; Monaghan 2005, sec. 11):
+//   v^{n+1/2}   = v^n   + dt/2 a^n,     rho^{n+1/2} = rho^n + dt/2 drho^n
+//   x^{n+1}     = x^n   + dt v^{n+1/2}
+//   v*          = v^{n+1/2} + dt/2 a^n, rho* = rho^{n+1/2} + dt/2 drho^n   (evaluation state)
+//   a^{n+1}, drho^{n+1} = f(x^{n+1}, v*, rho*)
+//   v^{n+1}     = v^{n+1/2} + dt/2 a^{n+1},  rho^{n+1} = rho^{n+1/2} + dt/2 drho^{n+1}
+// The state carried between steps (x, v, rho, a, drho, dt) is what a
+// checkpoint stores. Time step (Monaghan 1992; Morris et al. 1997):
+//   dt = cfl * min( min_i h_i/(c_i + max_j |mu_ij|), min_i sqrt(h_i/|a_i|) ) ,
+//   and <= 0.125 min_i h_i^2/nu with laminar viscosity.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "src/boundary.hpp"
+#include "src/eos.hpp"
+#include "src/particles.hpp"
+#include "src/physics.hpp"
+
+namespace sph {
+
+template <int Dim>
+struct Integrator {
+  /// First half kick and drift of the owned particles.
+  static void kick_drift(ParticleSet<Dim>& ps, double dt) {
+    const double half = 0.5 * dt;
+    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+      ps.vh[i] = ps.v[i] + half * ps.a[i];
+      ps.rhoh[i] = ps.rho[i] + half * ps.drho[i];
+      ps.x[i] += dt * ps.vh[i];
+    }
+  }
+  /// Evaluation state: predicted v, rho and p of the owned particles.
+  static void predict(ParticleSet<Dim>& ps, double dt, const TaitEos& eos) {
+    const double half = 0.5 * dt;
+    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+      ps.v[i] = ps.vh[i] + half * ps.a[i];
+      ps.rho[i] = ps.rhoh[i] + half * ps.drho[i];
+      ps.p[i] = eos.pressure(ps.rho[i]);
+    }
+  }
+  /// Second half kick: the state at n+1.
+  static void kick(ParticleSet<Dim>& ps, double dt, const TaitEos& eos) {
+    const double half = 0.5 * dt;
+    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+      ps.v[i] = ps.vh[i] + half * ps.a[i];
+      ps.rho[i] = ps.rhoh[i] + half * ps.drho[i];
+      ps.p[i] = eos.pressure(ps.rho[i]);
+    }
+  }
+  /// The next time step from the (global) limits.
+  static double time_step(const StepLimits& lim, double cfl) {
+    return std::min(cfl * std::min(lim.dt_cv, lim.dt_force), 0.125 * lim.dt_visc);
+  }
+  /// Wraps owned positions on periodic axes into [lower, upper).
+  static void wrap_periodic(ParticleSet<Dim>& ps, const Walls<Dim>& w) {
+    for (int d = 0; d < Dim; ++d) {
+      if (!w.periodic(d)) continue;
+      const double L = w.upper[d] - w.lower[d];
+      for (std::size_t i = 0; i < ps.n_owned; ++i) {
+        double& x = ps.x[i][d];
+        if (x >= w.upper[d]) x -= L;
+        else if (x < w.lower[d]) x += L;
+      }
+    }
+  }
+  /// Last line of defence: a fluid particle found behind a wall plane is
+  /// reflected back and its normal velocity reversed. Returns how many were.
+  /// The physics (mirror ghosts) should keep this at zero; tests assert it.
+  static std::uint64_t enforce_walls(ParticleSet<Dim>& ps, const Walls<Dim>& w) {
+    std::uint64_t n = 0;
+    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+      for (int d = 0; d < Dim; ++d) {
+        for (int s = 0; s < 2; ++s) {
+          if (!w.is_wall(d, s) || w.distance(ps.x[i], d, s) >= 0) continue;
+          ps.x[i][d] = 2.0 * w.plane(d, s) - ps.x[i][d];
+          ps.vh[i][d] = -ps.vh[i][d];
+          ps.v[i][d] = -ps.v[i][d];
+          ++n;
+        }
+      }
+    }
+    return n;
+  }
+};
+
+}  // namespace sph

@@ -1,0 +1,178 @@
+// Particle storage: structure of arrays, one contiguous std::vector per field.
+//
+// Memory layout of every field array (index ranges):
+//   [0, n_owned)                       particles this rank owns and advances
+//   [n_owned, n_owned + n_halo)        halo copies of other ranks' particles and
+//                                      periodic images (filled by the
+//                                      decomposition, refreshed every evaluation)
+//   [n_owned + n_halo, size())         wall ghosts (mirror particles, made in
+//                                      src/boundary.hpp from owned + halo)
+// Halo and ghost entries are rebuilt every step; only owned entries persist.
+//
+// Every field carries the uses it takes part in (FieldUse). Packing for MPI,
+// HDF5 snapshots and checkpoints, and the tests all iterate over the one list
+// in ParticleSet::visit, so adding a field is one line there.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+#include <tuple>
+#include <vector>
+
+#include "src/vec.hpp"
+
+namespace sph {
+
+enum FieldUse : unsigned {
+  kEval = 1u << 0,        ///< needed by the pair loops: copied into halos
+  kMigrate = 1u << 1,     ///< moves with a particle that changes owner
+  kCheckpoint = 1u << 2,  ///< written to checkpoints (full integrator state)
+  kSnapshot = 1u << 3,    ///< written to snapshots
+  kRefine = 1u << 4,      ///< needed by the CSPM interpolation of a split
+};
+
+struct FieldInfo {
+  std::string_view name;  ///< HDF5 dataset name (DESIGN.md)
+  unsigned uses;          ///< FieldUse bit set
+  int components;         ///< 1 or Dim
+};
+
+/// Particle kinds (the `kind` field).
+enum class Kind : std::uint8_t { Fluid = 0, WallGhost = 1 };
+
+template <int Dim>
+struct ParticleSet {
+  using V = Vec<Dim>;
+
+  // --- persistent state (owned particles) ---
+  std::vector<std::uint64_t> id;   ///< global id, unique, deterministic
+  std::vector<V> x;                ///< position [m]
+  std::vector<V> v;                ///< velocity [m/s] (predicted during a step)
+  std::vector<double> rho;         ///< density [kg/m^Dim]
+  std::vector<double> m;           ///< mass [kg]
+  std::vector<double> h;           ///< smoothing length [m], fixed per particle
+  std::vector<std::uint8_t> level; ///< refinement level, 0 = original size
+  std::vector<std::uint8_t> kind;  ///< Kind
+  std::vector<V> a;                ///< dv/dt at the last evaluation [m/s^2]
+  std::vector<double> drho;        ///< drho/dt at the last evaluation
+  // --- derived or scratch ---
+  std::vector<double> p;           ///< pressure [Pa], from the equation of state
+  std::vector<V> vh;               ///< half-step velocity inside a step
+  std::vector<double> rhoh;        ///< half-step density inside a step
+  std::vector<V> vvisc;            ///< wall ghosts: velocity seen by the viscous terms
+
+  std::size_t n_owned = 0;
+  std::size_t n_halo = 0;
+
+  /// The field list: one entry per field, a name, its uses, its components.
+  template <class T>
+  struct Field {
+    FieldInfo info;
+    std::vector<T> ParticleSet::*member;
+  };
+  static constexpr auto fields() {
+    constexpr unsigned all = kEval | kMigrate | kCheckpoint | kSnapshot | kRefine;
+    return std::tuple{
+        Field<std::uint64_t>{{"id", all, 1}, &ParticleSet::id},
+        Field<V>{{"position", all, Dim}, &ParticleSet::x},
+        Field<V>{{"velocity", kEval | kMigrate | kCheckpoint | kSnapshot, Dim}, &ParticleSet::v},
+        Field<double>{{"density", all, 1}, &ParticleSet::rho},
+        Field<double>{{"mass", all, 1}, &ParticleSet::m},
+        Field<double>{{"smoothing_length", all, 1}, &ParticleSet::h},
+        Field<std::uint8_t>{{"level", all, 1}, &ParticleSet::level},
+        Field<std::uint8_t>{{"kind", kMigrate | kCheckpoint | kSnapshot, 1}, &ParticleSet::kind},
+        Field<V>{{"acceleration", kMigrate | kCheckpoint, Dim}, &ParticleSet::a},
+        Field<double>{{"density_rate", kMigrate | kCheckpoint, 1}, &ParticleSet::drho},
+        Field<double>{{"pressure", kMigrate | kSnapshot, 1}, &ParticleSet::p},
+        Field<V>{{"half_step_velocity", kMigrate, Dim}, &ParticleSet::vh},
+        Field<double>{{"half_step_density", kMigrate, 1}, &ParticleSet::rhoh},
+        Field<V>{{"viscous_velocity", 0, Dim}, &ParticleSet::vvisc},
+    };
+  }
+
+  /// Calls f(FieldInfo, field_vector) for every field, in the list's order.
+  template <class Self, class F>
+  static void visit(Self& s, F&& f) {
+    std::apply([&](const auto&... fl) { (f(fl.info, s.*(fl.member)), ...); }, fields());
+  }
+  /// Calls f(FieldInfo, dst_field, src_field) for every field of two sets.
+  template <class F>
+  static void visit2(ParticleSet& dst, const ParticleSet& src, F&& f) {
+    std::apply([&](const auto&... fl) { (f(fl.info, dst.*(fl.member), src.*(fl.member)), ...); },
+               fields());
+  }
+  template <class F>
+  void for_each_field(F&& f) { visit(*this, std::forward<F>(f)); }
+  template <class F>
+  void for_each_field(F&& f) const { visit(*this, std::forward<F>(f)); }
+
+  std::size_t size() const { return id.size(); }
+  std::size_t n_local() const { return n_owned + n_halo; }  ///< owned + halo
+  std::size_t n_ghost() const { return size() - n_local(); }
+
+  void resize(std::size_t n) {
+    for_each_field([n](const FieldInfo&, auto& f) { f.resize(n); });
+  }
+  void reserve(std::size_t n) {
+    for_each_field([n](const FieldInfo&, auto& f) { f.reserve(n); });
+  }
+  /// Drops halo and ghost entries, keeping the owned particles.
+  void drop_copies() {
+    resize(n_owned);
+    n_halo = 0;
+  }
+  /// Copies every field of entry `from` into entry `to`.
+  void copy_entry(std::size_t from, std::size_t to) {
+    for_each_field([from, to](const FieldInfo&, auto& f) { f[to] = f[from]; });
+  }
+  /// Appends a copy of entry i (all fields); returns the new entry's index.
+  std::size_t append_copy(std::size_t i) {
+    const std::size_t k = size();
+    for_each_field([i](const FieldInfo&, auto& f) { f.push_back(f[i]); });
+    return k;
+  }
+  /// Appends a copy of entry i of `other` (all fields).
+  void push_back_from(const ParticleSet& other, std::size_t i) {
+    visit2(*this, other, [i](const FieldInfo&, auto& dst, const auto& src) { dst.push_back(src[i]); });
+  }
+  /// Removes the owned particles with remove[i] != 0, keeping the order of the
+  /// rest. Precondition: no halo or ghost entries.
+  void remove_owned(const std::vector<char>& remove) {
+    std::size_t w = 0;
+    for (std::size_t r = 0; r < n_owned; ++r) {
+      if (remove[r]) continue;
+      if (w != r) copy_entry(r, w);
+      ++w;
+    }
+    n_owned = w;
+    resize(w);
+  }
+
+};
+
+/// Global ids. Bits 0..39: index of the original particle; bits 40..55: the
+/// path of daughter indices (2 bits per level); bits 56..58: level; bits
+/// 59..63: wall-ghost code (0 for real particles). Ghost ids are only sort keys.
+namespace ids {
+inline constexpr int kLevelShift = 56;
+inline constexpr int kPathShift = 40;
+inline constexpr int kGhostShift = 59;
+inline constexpr int kMaxLevel = 7;
+inline constexpr std::uint64_t kOriginMask = (std::uint64_t{1} << kPathShift) - 1;
+inline constexpr std::uint64_t kRealMask = (std::uint64_t{1} << kGhostShift) - 1;
+
+inline std::uint64_t level_of(std::uint64_t id) { return (id >> kLevelShift) & 7u; }
+/// Id of daughter k (0..3) of the particle `parent`.
+inline std::uint64_t daughter(std::uint64_t parent, unsigned k) {
+  const std::uint64_t lev = level_of(parent);
+  const std::uint64_t path = (parent >> kPathShift) & 0xFFFFu;
+  const std::uint64_t new_path = path | (std::uint64_t{k} << (2 * lev));
+  return (parent & kOriginMask) | (new_path << kPathShift) | ((lev + 1) << kLevelShift);
+}
+inline std::uint64_t ghost(std::uint64_t id, unsigned code) {
+  return (id & kRealMask) | (std::uint64_t{code} << kGhostShift);
+}
+}  // namespace ids
+
+}  // namespace sph

@@ -1,0 +1,5 @@
+#pragma once
+namespace sph {
+/// The code version (CMake project version), written to every output.
+const char* version();
+}  // namespace sph

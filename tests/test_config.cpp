@@ -1,0 +1,116 @@
+// Case files: every kind of bad input is rejected before a run with the file,
+// the line and the key path in the message; --set overrides any key; the
+// resolved parameters hold the defaults.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "src/config.hpp"
+
+namespace {
+
+const char* kGood = R"(name: t
+tank:
+  lower: [0, 0]
+  upper: [2, 2]
+  boundaries: {x_min: no_slip, x_max: free_slip, y_min: no_slip, y_max: open}
+gravity: [0, -9.81]
+resolution:
+  dx: 0.1
+time:
+  end: 1.0
+blocks:
+  - shape: rectangle
+    lower: [0, 0]
+    upper: [1, 1]
+)";
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return s.replace(at, from.size(), to);
+}
+
+/// Parsing must throw a ConfigError whose message contains every fragment.
+void expect_error(const std::string& text, const std::vector<std::string>& fragments,
+                  const std::vector<std::string>& overrides = {}) {
+  try {
+    sph::parse_case(text, "case.yaml", overrides);
+    FAIL() << "no error for fragments " << fragments.front();
+  } catch (const sph::ConfigError& e) {
+    const std::string msg = e.what();
+    for (const auto& f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
+  }
+}
+
+}  // namespace
+
+TEST(Config, GoodCaseResolvesDefaults) {
+  const auto c = sph::parse_case(kGood, "case.yaml", {});
+  EXPECT_EQ(c.name, "t");
+  EXPECT_DOUBLE_EQ(c.dx, 0.1);
+  EXPECT_DOUBLE_EQ(c.h_over_dx, 1.3);
+  EXPECT_EQ(c.boundary[0][1], sph::BoundaryType::FreeSlip);
+  EXPECT_EQ(c.boundary[1][1], sph::BoundaryType::Open);
+  // Mach rule: c0 = sqrt(2 g H) / 0.1 with H = 1 m of water.
+  EXPECT_NEAR(c.c0, std::sqrt(2 * 9.81 * 1.0) / 0.1, 1e-12);
+  EXPECT_EQ(c.refinement.mode, "none");
+  EXPECT_DOUBLE_EQ(c.refinement.epsilon, 0.55);
+  EXPECT_DOUBLE_EQ(c.refinement.alpha, 0.7);
+  EXPECT_DOUBLE_EQ(c.decomposition.rebalance_trigger, 1.05);
+  // Resolved parameters carry defaults and derived values.
+  EXPECT_DOUBLE_EQ(c.resolved["fluid"]["sound_speed"].as<double>(), c.c0);
+  EXPECT_DOUBLE_EQ(c.resolved["viscosity"]["alpha"].as<double>(), 0.1);
+  EXPECT_EQ(c.resolved["refinement"]["mode"].as<std::string>(), "none");
+}
+
+TEST(Config, SetOverridesAnyKey) {
+  const auto c = sph::parse_case(kGood, "case.yaml",
+                                 {"resolution.dx=0.05", "blocks.0.upper=[1.5, 0.5]", "refinement.mode=dynamic",
+                                  "fluid.sound_speed=40"});
+  EXPECT_DOUBLE_EQ(c.dx, 0.05);
+  EXPECT_DOUBLE_EQ(c.blocks[0].upper[0], 1.5);
+  EXPECT_EQ(c.refinement.mode, "dynamic");
+  EXPECT_DOUBLE_EQ(c.c0, 40);
+}
+
+TEST(Config, UnknownKey) {
+  expect_error(replace(kGood, "  dx: 0.1\n", "  dx: 0.1\n  dxx: 3\n"), {"case.yaml:9", "resolution.dxx", "unknown key"});
+  expect_error(kGood, {"--set", "resolution.spacing", "unknown key"}, {"resolution.spacing=2"});
+}
+
+TEST(Config, WrongType) {
+  expect_error(replace(kGood, "dx: 0.1", "dx: fine"), {"case.yaml:8", "resolution.dx", "expected a number", "fine"});
+  expect_error(replace(kGood, "upper: [2, 2]", "upper: [2, 2, 2]"), {"case.yaml:4", "tank.upper", "list of 2"});
+  expect_error(replace(kGood, "y_max: open", "y_max: sticky"), {"case.yaml:5", "tank.boundaries.y_max", "sticky"});
+  expect_error(kGood, {"--set time.end", "expected a number"}, {"time.end=soon"});
+}
+
+TEST(Config, MissingKey) {
+  expect_error(replace(kGood, "time:\n  end: 1.0\n", ""), {"case.yaml", "time.end", "missing"});
+  expect_error(replace(kGood, "resolution:\n  dx: 0.1\n", ""), {"case.yaml", "resolution.dx", "missing"});
+  expect_error(replace(kGood, "name: t\n", ""), {"case.yaml", "'name'", "missing"});
+}
+
+TEST(Config, ImpossibleValues) {
+  expect_error(replace(kGood, "dx: 0.1", "dx: 0"), {"case.yaml:8", "resolution.dx", "out of range"});
+  expect_error(replace(kGood, "dx: 0.1", "dx: -0.1"), {"case.yaml:8", "resolution.dx", "out of range"});
+  expect_error(replace(kGood, "end: 1.0", "end: 0"), {"case.yaml:10", "time.end", "out of range"});
+  expect_error(replace(kGood, "upper: [1, 1]", "upper: [3, 1]"), {"case.yaml", "blocks.0", "outside the tank"});
+  expect_error(replace(kGood, "upper: [2, 2]", "upper: [-1, 2]"), {"case.yaml:4", "tank.upper"});
+  expect_error(replace(kGood, "x_max: free_slip", "x_max: periodic"), {"case.yaml", "periodic", "both sides"});
+  expect_error(kGood, {"--set refinement.epsilon", "out of range"}, {"refinement.epsilon=1.5"});
+}
+
+TEST(Config, SyntaxAndOverrideErrors) {
+  expect_error("name: [unclosed\n", {"case.yaml:", "YAML syntax error"});
+  expect_error(kGood, {"--set", "key.path=value"}, {"resolution.dx"});
+  expect_error(kGood, {"--set blocks.3.dx", "past the end"}, {"blocks.3.dx=0.1"});
+}
+
+TEST(Config, YamlToJson) {
+  const auto c = sph::parse_case(kGood, "case.yaml", {});
+  const std::string j = sph::yaml_to_json(c.resolved);
+  EXPECT_NE(j.find("\"name\": \"t\""), std::string::npos);
+  EXPECT_NE(j.find("\"dx\": 0.1"), std::string::npos);
+}

@@ -1,0 +1,174 @@
+// Whole-solver physics checks, on any number of ranks (registered np1, np2):
+// momentum conservation to round-off in a periodic box, a hydrostatic tank,
+// the paper's 3600-particle dam break against Martin & Moyce, and walls that
+// no fluid particle crosses.
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/runner.hpp"
+
+namespace {
+
+sph::app::RunOptions quiet() {
+  sph::app::RunOptions o;
+  o.quiet = true;
+  o.write_outputs = false;
+  return o;
+}
+
+double allreduce(double x, MPI_Op op) {
+  double r = 0;
+  MPI_Allreduce(&x, &r, 1, MPI_DOUBLE, op, MPI_COMM_WORLD);
+  return r;
+}
+
+/// Fluid particles strictly inside every wall of the tank (periodic and open
+/// sides excluded), over all ranks.
+bool all_inside_walls(const sph::app::Runner& r) {
+  const auto& c = r.config();
+  const auto& ps = r.particles();
+  int bad = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    for (int d = 0; d < 2; ++d) {
+      const auto& b = c.boundary[static_cast<std::size_t>(d)];
+      const bool wall_lo = b[0] == sph::BoundaryType::NoSlip || b[0] == sph::BoundaryType::FreeSlip;
+      const bool wall_hi = b[1] == sph::BoundaryType::NoSlip || b[1] == sph::BoundaryType::FreeSlip;
+      if (wall_lo && !(ps.x[i][d] > c.lower[static_cast<std::size_t>(d)])) ++bad;
+      if (wall_hi && !(ps.x[i][d] < c.upper[static_cast<std::size_t>(d)])) ++bad;
+    }
+  return allreduce(bad, MPI_SUM) == 0;
+}
+
+}  // namespace
+
+// Pair forces are antisymmetric term by term (same operands, commutative
+// IEEE additions), so the only change of total momentum is the rounding of
+// the per-particle sums: |dP| <= ~N * 1e-16 * sum m|v| over hundreds of steps.
+TEST(Physics, PeriodicBoxConservesMomentumToRoundOff) {
+  const char* text = R"(name: periodic
+tank: {lower: [0, 0], upper: [1, 1], boundaries: {x_min: periodic, x_max: periodic, y_min: periodic, y_max: periodic}}
+gravity: [0, 0]
+fluid: {sound_speed: 20, initial_pressure: zero}
+resolution: {dx: 0.05}
+viscosity: {alpha: 0.5, beta: 0.5}
+time: {end: 10, max_steps: 300}
+blocks:
+  - {shape: rectangle, lower: [0, 0], upper: [1, 0.5], velocity: [1.0, 0.2]}
+  - {shape: rectangle, lower: [0, 0.5], upper: [1, 1], velocity: [-0.6, -0.5]}
+)";
+  sph::mpi::Comm comm;
+  const auto cfg = sph::parse_case(text, "periodic.yaml", {});
+  sph::app::Runner r(comm, cfg, quiet());
+  r.initialise();
+  auto momentum = [&](double& mv_abs) {
+    double p[3] = {0, 0, 0};
+    const auto& ps = r.particles();
+    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+      p[0] += ps.m[i] * ps.v[i][0];
+      p[1] += ps.m[i] * ps.v[i][1];
+      p[2] += ps.m[i] * ps.v[i].norm();
+    }
+    MPI_Allreduce(MPI_IN_PLACE, p, 3, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+    mv_abs = p[2];
+    return std::array<double, 2>{p[0], p[1]};
+  };
+  double scale = 0;
+  const auto p0 = momentum(scale);
+  double ke_change = 0;
+  for (int s = 0; s < 300; ++s) {
+    r.step();
+    double sc = 0;
+    const auto p = momentum(sc);
+    ASSERT_LT(std::abs(p[0] - p0[0]), 1e-12 * scale) << "step " << s;
+    ASSERT_LT(std::abs(p[1] - p0[1]), 1e-12 * scale) << "step " << s;
+    ke_change = std::max(ke_change, std::abs(sc - scale));
+  }
+  // The shear layers interact: the test is not trivially a uniform drift.
+  EXPECT_GT(ke_change, 1e-3 * scale);
+}
+
+// After settling (alpha = 0.5, see cases/hydrostatic.yaml) the pressure of
+// every particle below the three surface layers is within 2% of rho0 g (H-y)
+// and every speed below 1% of sqrt(g H). Measured: 1.2% and 1e-5.
+TEST(Physics, HydrostaticTank) {
+  sph::mpi::Comm comm;
+  const auto cfg = sph::load_case(SPLITSPH_SOURCE_DIR "/cases/hydrostatic.yaml",
+                                  {"time.end=1.5", "output.snapshot_every=0"});
+  sph::app::Runner r(comm, cfg, quiet());
+  r.initialise();
+  while (!r.finished()) r.step();
+  const double H = 0.5, g = 9.81, rho0 = 1000, dx = cfg.dx;
+  const auto& ps = r.particles();
+  double err = 0, vmax = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    vmax = std::max(vmax, ps.v[i].norm());
+    const double depth = H - ps.x[i][1];
+    if (depth < 3 * dx) continue;
+    err = std::max(err, std::abs(ps.p[i] - rho0 * g * depth) / (rho0 * g * depth));
+  }
+  err = allreduce(err, MPI_MAX);
+  vmax = allreduce(vmax, MPI_MAX);
+  EXPECT_LT(err, 0.02);
+  EXPECT_LT(vmax, 0.01 * std::sqrt(g * H));
+  EXPECT_TRUE(all_inside_walls(r));
+  EXPECT_EQ(allreduce(static_cast<double>(r.wall_crossings()), MPI_SUM), 0.0);
+}
+
+// The paper's finer, fully refined dam break (3600 particles). Martin &
+// Moyce's front lags an idealised inviscid SPH front (gate release, bed
+// friction; METHOD.md, data/README.md): the band is "ahead of the experiment
+// by 0 to 15%". Measured ahead by 9.7, 7.8, 7.2, 6.5% at t* = 1, 1.5, 2, 2.5.
+TEST(Physics, DamBreak3600FrontAgainstMartinMoyce) {
+  sph::mpi::Comm comm;
+  const double tstar_end = 2.55;
+  const double t_end = tstar_end / std::sqrt(9.81 / 25.0);
+  const auto cfg = sph::load_case(SPLITSPH_SOURCE_DIR "/cases/dambreak.yaml",
+                                  {"resolution.dx=0.416667", "time.end=" + std::to_string(t_end),
+                                   "output.snapshot_every=0"});
+  sph::app::Runner r(comm, cfg, quiet());
+  r.initialise();
+  std::vector<double> ts{0}, zs{r.surge_front() / 25.0};
+  bool inside = true;
+  while (!r.finished()) {
+    r.step();
+    ts.push_back(r.time() * std::sqrt(9.81 / 25.0));
+    zs.push_back(r.surge_front() / 25.0);
+    if (r.steps() % 50 == 0) inside = inside && all_inside_walls(r);
+  }
+  inside = inside && all_inside_walls(r);
+  EXPECT_TRUE(inside);
+  // Martin & Moyce, n^2 = 1 series, linear interpolation of all transcriptions.
+  std::ifstream f(SPLITSPH_SOURCE_DIR "/data/martin_moyce_1952_surge.csv");
+  ASSERT_TRUE(f.good());
+  std::vector<std::pair<double, double>> exp;
+  for (std::string line; std::getline(f, line);) {
+    if (line.rfind("MM_n2_1", 0) != 0) continue;
+    std::stringstream ss(line);
+    std::vector<std::string> c;
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    exp.emplace_back(std::stod(c[5]), std::stod(c[6]));
+  }
+  std::sort(exp.begin(), exp.end());
+  auto interp = [](const auto& xs, const auto& ys, double t) {
+    for (std::size_t k = 1; k < xs.size(); ++k)
+      if (xs[k] >= t) return ys[k - 1] + (ys[k] - ys[k - 1]) * (t - xs[k - 1]) / (xs[k] - xs[k - 1]);
+    return ys.back();
+  };
+  std::vector<double> et, ez;
+  for (auto& [t, z] : exp) { et.push_back(t); ez.push_back(z); }
+  for (double t : {1.0, 1.5, 2.0, 2.5}) {
+    const double zsim = interp(ts, zs, t), zexp = interp(et, ez, t);
+    const double rel = (zsim - zexp) / zexp;
+    EXPECT_GE(rel, 0.0) << "t* = " << t << ": Z/Z0 " << zsim << " vs " << zexp;
+    EXPECT_LE(rel, 0.15) << "t* = " << t << ": Z/Z0 " << zsim << " vs " << zexp;
+  }
+  // The wall guard (reflection of a particle found behind a wall) is a last
+  // resort: measured 22 events in 3.8e7 particle-steps to t* = 3.
+  EXPECT_LT(allreduce(static_cast<double>(r.wall_crossings()), MPI_SUM), 1e-5 * r.particle_steps());
+}
