@@ -47,6 +47,7 @@ add_library(sph_core STATIC
   src/scene.cpp
   src/version.cpp
   src/refine/kernel_error.cpp
+  src/refine/refine.cpp
   src/app/kernel_error_cmd.cpp
 )
 target_include_directories(sph_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -74,6 +75,7 @@ add_library(sph_io STATIC
   io/hdf5_file.cpp
   io/snapshot.cpp
   io/csv.cpp
+  io/checkpoint.cpp
 )
 target_include_directories(sph_io PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(sph_io PUBLIC sph_mpi ${HDF5_C_LIBRARIES})

@@ -21,11 +21,13 @@ int main(int argc, char** argv) {
 
     sph::app::RunOptions run;
     auto* cmd_run = app.add_subcommand("run", "run a case");
-    cmd_run->add_option("case", run.case_file, "case file (YAML)")->required()->check(CLI::ExistingFile);
+    cmd_run->add_option("case", run.case_file, "case file (YAML)")->required();
     cmd_run->add_option("--out", run.out_dir, "output folder (default out/<case name>)");
     cmd_run->add_option("--set", run.overrides, "override a case key: key.path=value (repeatable)");
     cmd_run->add_option("--threads", run.threads, "OpenMP threads per rank")->check(CLI::PositiveNumber);
     cmd_run->add_flag("--quiet", run.quiet, "no progress output");
+    cmd_run->add_option("--restart", run.restart,
+                        "continue from a checkpoint file, or 'latest' (newest complete one in the output folder)");
 
     sph::KernelErrorOptions ke;
     auto* cmd_ke = app.add_subcommand("kernel-error", "kernel-gradient error map E(epsilon, alpha) (paper Fig. 1)");

@@ -3,6 +3,7 @@
 #include <omp.h>
 #include <sys/resource.h>
 
+#include <csignal>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "io/checkpoint.hpp"
 #include "io/csv.hpp"
 #include "io/snapshot.hpp"
 #include "src/scene.hpp"
@@ -23,6 +25,27 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// Set by SIGTERM / SIGUSR1 (what schedulers send before the wall-time
+/// limit): the run checkpoints at the end of the current step and stops.
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+/// Keeps the rows of a CSV whose first column is <= last (a restart drops
+/// what the interrupted run wrote after its checkpoint). Rank 0 only.
+void truncate_csv_after(const std::string& path, double last) {
+  std::ifstream in(path);
+  if (!in) return;
+  std::string header, line, kept;
+  std::getline(in, header);
+  kept = header + "\n";
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    if (std::strtod(line.c_str(), nullptr) <= last) kept += line + "\n";
+  }
+  in.close();
+  std::ofstream(path, std::ios::trunc) << kept;
+}
 
 /// Adds the wall time of a scope to a phase counter.
 class ScopedTimer {
@@ -61,6 +84,8 @@ Runner::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions& o
       throw ConfigError(cfg.file + ": tank: a periodic axis must be at least twice the kernel support (" +
                         std::to_string(2.0 * range_) + " m) long");
   }
+  refining_ = cfg.refinement.mode == "dynamic";
+  refine_ = refine::make_params(cfg);
   geo.min_cell = range_;
   geo.block_cells = cfg.decomposition.block_cells;
   decomp_ = std::make_unique<mpi::BlockDecomposition<Dim>>(comm, geo);
@@ -90,7 +115,16 @@ void Runner::initialise() {
   dt_ = dt_next_;
   next_snapshot_ = 0;
   imbalance_ = decomp_->imbalance(ps_);
-  if (opt_.write_outputs) {
+  open_outputs(false);
+  write_diagnostics();
+  write_probes();
+  if (cfg_.output.snapshot_every > 0) write_snapshot();
+}
+
+void Runner::open_outputs(bool append) {
+  const auto mode = append ? io::CsvWriter::Mode::kAppend : io::CsvWriter::Mode::kTruncate;
+  if (!opt_.write_outputs) return;
+  {
     if (comm_.root()) {
       fs::create_directories(out_);
       fs::create_directories(out_ + "/probes");
@@ -103,11 +137,12 @@ void Runner::initialise() {
         comm_, out_ + "/diagnostics.csv",
         std::vector<std::string>{"step", "time", "dt", "particles", "mass", "kinetic_energy", "potential_energy",
                                  "momentum_x", "momentum_y", "angular_momentum", "max_speed", "imbalance",
-                                 "wall_crossings"});
+                                 "wall_crossings", "particles_split", "rebalances", "particles_moved"},
+        mode);
     if (cfg_.output.surge_front)
       io_->surge = std::make_unique<io::CsvWriter>(
           comm_, out_ + "/probes/surge_front.csv",
-          std::vector<std::string>{"time", "t_sqrt_g_over_H0", "Z", "Z_over_Z0"}, io::CsvWriter::Mode::kTruncate, 100);
+          std::vector<std::string>{"time", "t_sqrt_g_over_H0", "Z", "Z_over_Z0"}, mode, 100);
     if (!cfg_.output.water_height.empty()) {
       std::vector<std::string> cols{"time"};
       for (double x : cfg_.output.water_height) {
@@ -115,14 +150,11 @@ void Runner::initialise() {
         s << "H_at_x=" << x;
         cols.push_back(s.str());
       }
-      io_->height = std::make_unique<io::CsvWriter>(comm_, out_ + "/probes/water_height.csv", cols, io::CsvWriter::Mode::kTruncate, 100);
+      io_->height = std::make_unique<io::CsvWriter>(comm_, out_ + "/probes/water_height.csv", cols, mode, 100);
     }
     if (cfg_.output.snapshot_every > 0 && root)
       io_->xdmf = std::make_unique<io::XdmfWriter>(out_ + "/snapshots.xdmf");
   }
-  write_diagnostics();
-  write_probes();
-  if (cfg_.output.snapshot_every > 0) write_snapshot();
 }
 
 double Runner::next_stop() const {
@@ -163,10 +195,8 @@ void Runner::step() {
     ScopedTimer t(times_.migration);
     decomp_->migrate(ps_);  // owned particles that left this rank's blocks
   }
-  if (cfg_.decomposition.rebalance_every > 0 && (step_ + 1) % cfg_.decomposition.rebalance_every == 0) {
-    ScopedTimer t(times_.rebalance);
-    decomp_->rebalance(ps_, cfg_.decomposition.rebalance_trigger, false);
-  }
+  if (cfg_.decomposition.rebalance_every > 0 && (step_ + 1) % cfg_.decomposition.rebalance_every == 0)
+    rebalance(false);
   {
     ScopedTimer t(times_.integration);
     Integrator<Dim>::predict(ps_, dt, eos_);  // evaluation state v*, rho*, p*
@@ -180,13 +210,53 @@ void Runner::step() {
   time_ += dt;
   dt_ = dt_next_;
   ++step_;
-  global_particles_ = decomp_->sum(static_cast<std::uint64_t>(ps_.n_owned));
   particle_steps_ += static_cast<double>(global_particles_);
+  if (refining_ && step_ % static_cast<std::uint64_t>(cfg_.refinement.every) == 0) refine_wave();
+  global_particles_ = decomp_->sum(static_cast<std::uint64_t>(ps_.n_owned));
 
   if (step_ % static_cast<std::uint64_t>(cfg_.output.diagnostics_every) == 0) write_diagnostics();
   write_probes();
   if (cfg_.output.snapshot_every > 0 && time_ >= next_snapshot_ * (1 - 1e-12)) write_snapshot();
   progress(false);
+}
+
+void Runner::refine_wave() {
+  // The state is synchronised here (after the closing kick): the CSPM
+  // densities of the daughters are interpolated from the configuration at
+  // t^{n+1}, over halo copies refreshed for it and the wall ghosts.
+  ScopedTimer t(times_.refine);
+  const auto parents = refine::select_candidates<Dim>(ps_, refine_);
+  if (decomp_->sum(static_cast<std::uint64_t>(parents.size())) == 0) return;
+  ++waves_;
+  decomp_->exchange_halo(ps_, range_ + refine::halo_margin(refine_), kEval | kRefine);
+  for (std::size_t k = ps_.n_owned; k < ps_.n_local(); ++k) ps_.p[k] = eos_.pressure(ps_.rho[k]);
+  add_wall_ghosts(ps_, walls_, range_, eos_, g_);
+  cells_.build(ps_.x, ps_.id, ps_.size(), decomp_->origin(), decomp_->cell_size());
+  const auto st = refine::split<Dim>(ps_, cells_, parents, refine_, walls_, eos_);  // drops the copies
+  Integrator<Dim>::wrap_periodic(ps_, walls_);
+  std::uint64_t counts[2] = {st.split, st.refused_wall};
+  decomp_->sum(std::span<std::uint64_t>(counts, 2));
+  particles_split_ += counts[0];
+  refused_wall_ += counts[1];
+  if (counts[0] > 0) {
+    decomp_->migrate(ps_);  // daughters placed across a border
+    rebalance(false);       // the wave changed the load
+  }
+}
+
+void Runner::rebalance(bool force) {
+  ScopedTimer t(times_.rebalance);
+  const auto st = decomp_->rebalance(ps_, cfg_.decomposition.rebalance_trigger, force);
+  if (!st.attempted) return;
+  last_rebalance_ = st;
+  if (st.changed) {
+    ++rebalances_;
+    particles_moved_ += st.moved;
+  }
+  if (comm_.root() && !opt_.quiet)
+    std::printf("rebalance at step %llu: imbalance %.3f -> %.3f, %llu particles moved, %.3f s%s\n",
+                static_cast<unsigned long long>(step_), st.imbalance_before, st.imbalance_after,
+                static_cast<unsigned long long>(st.moved), st.seconds, st.changed ? "" : " (old map kept)");
 }
 
 void Runner::write_diagnostics() {
@@ -211,7 +281,8 @@ void Runner::write_diagnostics() {
   vmax = decomp_->max(vmax);
   if (!io_->diagnostics) return;
   const double row[] = {static_cast<double>(step_), time_, dt_, static_cast<double>(global_particles_), s[0], s[1],
-                        s[2], s[3], s[4], s[5], vmax, imbalance_, s[6]};
+                        s[2], s[3], s[4], s[5], vmax, imbalance_, s[6], static_cast<double>(particles_split_),
+                        static_cast<double>(rebalances_), static_cast<double>(particles_moved_)};
   io_->diagnostics->row(row);
 }
 
@@ -225,8 +296,9 @@ double Runner::surge_front() const {
 
 double Runner::water_height(double xp) const {
   // Height of the water column at x = xp: particles within one spacing of xp,
-  // walked upward from the floor while the gap to the next one is below two
-  // spacings (a detached drop or splash above is not the water surface).
+  // walked upward from the floor while the centre-to-centre gap to the next
+  // one is at most 1.5 spacings (a detached drop or splash above is not the
+  // water surface; the lattice itself has gaps of one spacing).
   std::vector<double> ys;
   const int up = Dim - 1;
   for (std::size_t i = 0; i < ps_.n_owned; ++i) {
@@ -240,9 +312,10 @@ double Runner::water_height(double xp) const {
   std::vector<std::pair<double, double>> col;
   for (std::size_t k = 0; k + 1 < all.size(); k += 2) col.emplace_back(all[k], all[k + 1]);
   std::sort(col.begin(), col.end());
-  double top = walls_.lower[up];
+  double top = walls_.lower[up], prev = walls_.lower[up] - 0.5 * (col.empty() ? 0.0 : col.front().second);
   for (const auto& [y, d] : col) {
-    if (y - 0.5 * d > top + 2.0 * d) break;
+    if (y - prev > 1.5 * d) break;
+    prev = std::max(prev, y);
     top = std::max(top, y + 0.5 * d);
   }
   return top - walls_.lower[up];
@@ -267,7 +340,10 @@ void Runner::write_probes() {
 
 void Runner::write_snapshot() {
   ScopedTimer t(times_.output);
-  next_snapshot_ = static_cast<double>(snapshot_index_ + 1) * cfg_.output.snapshot_every;
+  // The next output time after this one, from the time (not the count): an
+  // extra snapshot of a final state off the schedule does not shift it.
+  const double every = cfg_.output.snapshot_every;
+  next_snapshot_ = (std::floor(time_ / every * (1 + 1e-12)) + 1) * every;
   if (!opt_.write_outputs) {
     ++snapshot_index_;
     return;
@@ -275,6 +351,7 @@ void Runner::write_snapshot() {
   char name[64];
   std::snprintf(name, sizeof name, "snapshot_%06llu.h5", static_cast<unsigned long long>(snapshot_index_));
   const std::uint64_t n = io::write_snapshot<Dim>(comm_, out_ + "/snapshots/" + name, ps_, time_, step_);
+  last_snapshot_time_ = time_;
   if (io_->xdmf) io_->xdmf->add(std::string("snapshots/") + name, time_, n, Dim);
   ++snapshot_index_;
 }
@@ -288,24 +365,153 @@ void Runner::progress(bool force) {
   const double rate = wall > 0 ? particle_steps_ / wall : 0;
   const double eta = time_ > 0 ? wall * (cfg_.t_end - time_) / time_ : 0;
   std::printf("step %8llu  t = %.4f / %.4f s  dt = %.3e s  particles %llu  %.3g particle-steps/s  imbalance %.3f"
-              "  eta %.0f s\n",
+              "  eta %.0f s",
               static_cast<unsigned long long>(step_), time_, cfg_.t_end, dt_,
               static_cast<unsigned long long>(global_particles_), rate, imbalance_, eta);
+  if (refining_) std::printf("  split %llu", static_cast<unsigned long long>(particles_split_));
+  if (rebalances_ > 0)
+    std::printf("  rebalances %llu (last %.3f -> %.3f)", static_cast<unsigned long long>(rebalances_),
+                last_rebalance_.imbalance_before, last_rebalance_.imbalance_after);
+  std::printf("\n");
   std::fflush(stdout);
 }
 
-void Runner::run() {
+bool Runner::stop_requested() {
+  // Signals arrive on any rank; the stop file is looked at by rank 0. All
+  // ranks agree, in one reduction per step.
+  bool stop = g_stop_signal != 0;
+  if (comm_.root() && opt_.write_outputs && fs::exists(out_ + "/STOP")) stop = true;
+  return comm_.any(stop);
+}
+
+int Runner::run() {
   start_ = Clock::now();
   last_progress_ = start_;
-  initialise();
+  last_checkpoint_wall_ = start_;
+  std::signal(SIGTERM, on_stop_signal);
+  std::signal(SIGUSR1, on_stop_signal);
+  if (opt_.restart.empty()) initialise();
+  else restore(opt_.restart);
   progress(true);
-  while (!finished()) step();
-  if (cfg_.output.snapshot_every > 0 && snapshot_index_ > 0 && next_snapshot_ > time_ * (1 + 1e-12) &&
-      time_ > (static_cast<double>(snapshot_index_) - 1) * cfg_.output.snapshot_every * (1 + 1e-12))
+  bool stopped = false;
+  while (!finished()) {
+    step();
+    const auto& O = cfg_.output;
+    bool ckpt = O.checkpoint_every > 0 && time_ >= next_checkpoint_ * (1 - 1e-12);
+    if (O.checkpoint_wall_interval > 0)
+      ckpt = ckpt || comm_.any(comm_.root() && seconds_since(last_checkpoint_wall_) >= O.checkpoint_wall_interval);
+    if (stop_requested()) {
+      stopped = true;
+      break;
+    }
+    if (ckpt) write_checkpoint();
+  }
+  if (cfg_.output.snapshot_every > 0 && time_ > last_snapshot_time_)
     write_snapshot();  // the final state, when it did not fall on an output time
   if (step_ % static_cast<std::uint64_t>(cfg_.output.diagnostics_every) != 0) write_diagnostics();
+  if (stopped || cfg_.output.checkpoint_at_end) write_checkpoint();
   progress(true);
   write_summary(seconds_since(start_));
+  if (stopped && comm_.root())
+    std::printf("splitsph: stopped at step %llu (t = %.6g s) by %s after writing a checkpoint; continue with\n"
+                "  splitsph run %s --out %s --restart latest\n",
+                static_cast<unsigned long long>(step_), time_, g_stop_signal ? "a signal" : "the stop file",
+                cfg_.file.c_str(), out_.c_str());
+  if (stopped && comm_.root() && opt_.write_outputs) fs::remove(out_ + "/STOP");
+  return stopped ? kExitCheckpointed : 0;
+}
+
+void Runner::write_checkpoint() {
+  if (!opt_.write_outputs) return;
+  ScopedTimer t(times_.output);
+  const std::string dir = out_ + "/checkpoints";
+  if (comm_.root()) fs::create_directories(dir);
+  char name[64];
+  std::snprintf(name, sizeof name, "checkpoint_%06llu.h5", static_cast<unsigned long long>(checkpoint_index_));
+  const double every = cfg_.output.checkpoint_every;
+  io::CheckpointState st;
+  st.case_name = cfg_.name;
+  st.parameters = YAML::Dump(cfg_.resolved);
+  st.code_version = version();
+  st.time = time_;
+  st.dt = dt_;
+  st.step = step_;
+  st.particle_steps = particle_steps_;
+  st.wall_crossings = decomp_->sum(wall_crossings_);
+  st.snapshot_index = snapshot_index_;
+  st.next_snapshot = next_snapshot_;
+  st.last_snapshot_time = last_snapshot_time_;
+  st.checkpoint_index = checkpoint_index_ + 1;
+  st.next_checkpoint = every > 0 ? (std::floor(time_ / every * (1 + 1e-12)) + 1) * every : 0;
+  st.particles_split = particles_split_;
+  st.rebalances = rebalances_;
+  st.particles_moved = particles_moved_;
+  st.refine_seconds = refine_seconds_before_ + decomp_->max(times_.refine);
+  st.rebalance_seconds = rebalance_seconds_before_ + decomp_->max(times_.rebalance);
+  if (io_->diagnostics) io_->diagnostics->flush();
+  if (io_->surge) io_->surge->flush();
+  if (io_->height) io_->height->flush();
+  io::write_checkpoint<Dim>(comm_, dir + "/" + name, ps_, st);
+  if (comm_.root()) io::prune_checkpoints(dir, cfg_.output.checkpoint_keep);
+  ++checkpoint_index_;
+  next_checkpoint_ = st.next_checkpoint;
+  last_checkpoint_wall_ = Clock::now();
+}
+
+void Runner::restore(const std::string& checkpoint) {
+  std::string path = checkpoint;
+  if (path == "latest") {
+    path = io::latest_checkpoint(out_ + "/checkpoints");
+    if (path.empty()) throw ConfigError(out_ + "/checkpoints: --restart latest: no complete checkpoint there");
+  }
+  ps_.drop_copies();
+  const io::CheckpointState st = io::read_checkpoint<Dim>(comm_, path, cfg_.name, ps_);
+  // Even slabs as read; the block map from their cost, then every particle
+  // moves to its owner (the all-ranks exchange of a new map).
+  for (std::size_t i = 0; i < ps_.n_owned; ++i) ps_.p[i] = eos_.pressure(ps_.rho[i]);
+  decomp_->rebalance(ps_, cfg_.decomposition.rebalance_trigger, true);
+  time_ = st.time;
+  dt_ = st.dt;
+  step_ = st.step;
+  particle_steps_ = st.particle_steps;
+  wall_crossings_ = comm_.root() ? st.wall_crossings : 0;  // a global count, kept on rank 0
+  snapshot_index_ = st.snapshot_index;
+  next_snapshot_ = st.next_snapshot;
+  last_snapshot_time_ = st.last_snapshot_time;
+  checkpoint_index_ = st.checkpoint_index;
+  next_checkpoint_ = st.next_checkpoint;
+  particles_split_ = st.particles_split;
+  rebalances_ = st.rebalances;
+  particles_moved_ = st.particles_moved;
+  refine_seconds_before_ = st.refine_seconds;
+  rebalance_seconds_before_ = st.rebalance_seconds;
+  global_particles_ = decomp_->sum(static_cast<std::uint64_t>(ps_.n_owned));
+  imbalance_ = decomp_->imbalance(ps_);
+  if (opt_.write_outputs) {
+    if (comm_.root()) {
+      truncate_csv_after(out_ + "/diagnostics.csv", static_cast<double>(step_));
+      truncate_csv_after(out_ + "/probes/surge_front.csv", time_);
+      truncate_csv_after(out_ + "/probes/water_height.csv", time_);
+    }
+    comm_.barrier();
+    open_outputs(true);
+    // The XDMF index again lists the snapshots written before the checkpoint.
+    if (cfg_.output.snapshot_every > 0) {
+      for (std::uint64_t k = 0; k < snapshot_index_; ++k) {
+        char name[64];
+        std::snprintf(name, sizeof name, "snapshots/snapshot_%06llu.h5", static_cast<unsigned long long>(k));
+        if (!fs::exists(out_ + "/" + name)) continue;
+        const auto f = io::File::open(comm_, out_ + "/" + name);
+        const double t = f.read_attribute<double>("time");
+        const auto n = f.dataset_info("particles/id").shape.at(0);
+        if (io_->xdmf) io_->xdmf->add(name, t, n, Dim);
+      }
+    }
+  }
+  if (comm_.root() && !opt_.quiet)
+    std::printf("restarted from %s: step %llu, t = %.6g s, %llu particles on %d rank(s)\n", path.c_str(),
+                static_cast<unsigned long long>(step_), time_, static_cast<unsigned long long>(global_particles_),
+                comm_.size());
 }
 
 void Runner::write_summary(double wall) {
@@ -332,9 +538,17 @@ void Runner::write_summary(double wall) {
   j << "  \"particle_steps\": " << particle_steps_ << ",\n";
   j << "  \"particle_steps_per_second\": " << (wall > 0 ? particle_steps_ / wall : 0) << ",\n";
   j << "  \"final_particles\": " << global_particles_ << ",\n";
-  j << "  \"particles_split\": 0,\n";
-  j << "  \"refine_seconds\": " << ph[6] << ",\n";
-  j << "  \"rebalance_seconds\": " << ph[5] << ",\n";
+  j << "  \"particles_split\": " << particles_split_ << ",\n";
+  j << "  \"splits_refused_near_wall\": " << refused_wall_ << ",\n";
+  j << "  \"refinement_waves\": " << waves_ << ",\n";
+  j << "  \"rebalances\": " << rebalances_ << ",\n";
+  j << "  \"particles_moved_by_rebalance\": " << particles_moved_ << ",\n";
+  j << "  \"last_rebalance\": {\"imbalance_before\": " << last_rebalance_.imbalance_before
+    << ", \"imbalance_after\": " << last_rebalance_.imbalance_after << ", \"moved\": " << last_rebalance_.moved
+    << ", \"seconds\": " << last_rebalance_.seconds << "},\n";
+  j << "  \"refine_seconds\": " << refine_seconds_before_ + ph[6] << ",\n";
+  j << "  \"refine_fraction_of_wall\": " << (wall > 0 ? ph[6] / wall : 0) << ",\n";
+  j << "  \"rebalance_seconds\": " << rebalance_seconds_before_ + ph[5] << ",\n";
   j << "  \"imbalance\": " << imbalance_ << ",\n";
   j << "  \"wall_crossings\": " << crossings << ",\n";
   j << "  \"max_rss_bytes_per_rank\": " << rss << ",\n";
@@ -364,8 +578,12 @@ int run_main(const mpi::Comm& comm, const RunOptions& opt) {
       std::printf("splitsph %s: case %s on %d rank(s) x %d thread(s), c0 = %.4g m/s, output in %s\n", version(),
                   cfg.name.c_str(), comm.size(), opt.threads, cfg.c0,
                   (opt.out_dir.empty() ? "out/" + cfg.name : opt.out_dir).c_str());
-    r.run();
+    return r.run();
   } catch (const ConfigError& e) {
+    if (comm.root()) std::fprintf(stderr, "splitsph: error: %s\n", e.what());
+    return 2;
+  } catch (const io::Error& e) {
+    // io::Error is thrown on every rank alike (the io layer agrees first).
     if (comm.root()) std::fprintf(stderr, "splitsph: error: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

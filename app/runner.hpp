@@ -15,6 +15,7 @@
 #include "src/config.hpp"
 #include "src/integrator.hpp"
 #include "src/physics.hpp"
+#include "src/refine/refine.hpp"
 
 namespace sph::app {
 
@@ -25,6 +26,7 @@ struct RunOptions {
   int threads = 1;
   bool quiet = false;
   bool write_outputs = true;  ///< false: no files at all (tests, benchmarks)
+  std::string restart;        ///< checkpoint to continue from, or "latest"
 };
 
 /// Wall-clock seconds per phase on this rank.
@@ -40,11 +42,19 @@ class Runner {
 
   Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions& opt);
   ~Runner();
-  /// Runs to time.end (or time.max_steps); writes every output.
-  void run();
+  /// Runs to time.end (or time.max_steps); writes every output. Returns 0
+  /// when finished, kExitCheckpointed when stopped early by a signal or the
+  /// stop file after writing a checkpoint.
+  int run();
+  static constexpr int kExitCheckpointed = 3;
 
   // --- for tests and benchmarks ---
   void initialise();
+  /// Continues from a checkpoint instead of the case's initial scene.
+  void restore(const std::string& checkpoint);
+  /// Writes checkpoints/checkpoint_NNNNNN.h5 (collective).
+  void write_checkpoint();
+  const std::string& out_dir() const { return out_; }
   void step();
   bool finished() const;
   const ParticleSet<Dim>& particles() const { return ps_; }
@@ -56,6 +66,8 @@ class Runner {
   std::uint64_t wall_crossings() const { return wall_crossings_; }
   const PhaseTimes& times() const { return times_; }
   double particle_steps() const { return particle_steps_; }
+  std::uint64_t particles_split() const { return particles_split_; }
+  std::uint64_t rebalances() const { return rebalances_; }
   /// Front position Z [m] (global max), as written to surge_front.csv.
   double surge_front() const;
   /// Water height [m] at probe x (global), as written to water_height.csv.
@@ -63,6 +75,8 @@ class Runner {
 
  private:
   void evaluate();  ///< halo, ghosts, cell list, pair loop; sets dt_next_
+  void refine_wave();  ///< refinement criterion, splits, then a rebalance if the load moved
+  void rebalance(bool force);
   void write_diagnostics();
   void write_probes();
   void write_snapshot();
@@ -90,8 +104,20 @@ class Runner {
   std::uint64_t wall_crossings_ = 0;
   std::uint64_t global_particles_ = 0;
   double next_snapshot_ = 0;
+  double last_snapshot_time_ = -1;
+  std::uint64_t checkpoint_index_ = 0;
+  double next_checkpoint_ = 0;
+  std::chrono::steady_clock::time_point last_checkpoint_wall_;
+  double refine_seconds_before_ = 0, rebalance_seconds_before_ = 0;  ///< from a restart
+  void open_outputs(bool append);
+  bool stop_requested();
   std::uint64_t snapshot_index_ = 0;
   double imbalance_ = 1;
+  bool refining_ = false;
+  refine::Params refine_;
+  std::uint64_t particles_split_ = 0, refused_wall_ = 0, waves_ = 0;
+  std::uint64_t rebalances_ = 0, particles_moved_ = 0;
+  RebalanceStats last_rebalance_;
   PhaseTimes times_;
   std::chrono::steady_clock::time_point start_, last_progress_;
 

@@ -1,3 +1,5 @@
 # Benchmarks: built with the project, never run by ctest.
 add_executable(bench_throughput bench_throughput.cpp)
 target_link_libraries(bench_throughput PRIVATE sph_app)
+add_executable(bench_partition bench_partition.cpp)
+target_link_libraries(bench_partition PRIVATE sph_io)

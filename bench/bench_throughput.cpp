@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps);
   app.add_option("--threads", threads);
   app.add_option("--repeat", repeat);
+  std::vector<std::string> sets;
+  app.add_option("--set", sets, "extra case overrides key.path=value");
   CLI11_PARSE(app, argc, argv);
 
   std::vector<double> rates;
@@ -32,28 +34,33 @@ int main(int argc, char** argv) {
     opt.quiet = true;
     opt.write_outputs = false;
     opt.threads = threads;
-    const auto cfg = sph::load_case(case_file, {"resolution.dx=" + std::to_string(dx), "output.snapshot_every=0",
-                                                "time.max_steps=" + std::to_string(steps)});
+    std::vector<std::string> ov{"resolution.dx=" + std::to_string(dx), "output.snapshot_every=0",
+                                "time.max_steps=" + std::to_string(steps)};
+    ov.insert(ov.end(), sets.begin(), sets.end());
+    const auto cfg = sph::load_case(case_file, ov);
     sph::app::Runner r(comm, cfg, opt);
     r.initialise();
     const auto t0 = std::chrono::steady_clock::now();
     while (!r.finished()) r.step();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double rate = r.particle_steps() / wall / comm.size();
+    if (comm.root()) std::printf("wall %.4f s for %d steps on %d rank(s)\n", wall, steps, comm.size());
     rates.push_back(rate);
     const auto& t = r.times();
-    const double total = t.neighbour + t.pairs + t.integration + t.halo + t.migration + t.output + t.probes;
+    const double total = t.neighbour + t.pairs + t.integration + t.halo + t.migration + t.output + t.probes +
+                         t.refine + t.rebalance;
     struct rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
     const double n = static_cast<double>(r.particles().n_owned);
     if (comm.root())
       std::printf("particles %.0f  steps %llu  wall %.3f s  %.3g particle-steps/s/rank  | neighbour %.1f%%  pairs "
-                  "%.1f%%  integration %.1f%%  halo+ghosts %.1f%%  migration %.1f%%  output+probes %.1f%%  | max RSS "
-                  "%.0f bytes/particle\n",
+                  "%.1f%%  integration %.1f%%  halo+ghosts %.1f%%  migration %.1f%%  refine %.1f%%  rebalance %.1f%%  "
+                  "output+probes %.1f%%  | split %llu  rebalances %llu | max RSS %.0f bytes/particle\n",
                   n * comm.size(), static_cast<unsigned long long>(r.steps()), wall, rate,
                   100 * t.neighbour / total, 100 * t.pairs / total, 100 * t.integration / total, 100 * t.halo / total,
-                  100 * t.migration / total, 100 * (t.output + t.probes) / total,
-                  static_cast<double>(ru.ru_maxrss) * 1024.0 / n);
+                  100 * t.migration / total, 100 * t.refine / total, 100 * t.rebalance / total,
+                  100 * (t.output + t.probes) / total, static_cast<unsigned long long>(r.particles_split()),
+                  static_cast<unsigned long long>(r.rebalances()), static_cast<double>(ru.ru_maxrss) * 1024.0 / n);
   }
   std::sort(rates.begin(), rates.end());
   if (comm.root()) std::printf("median %.4g particle-steps/s per rank over %d repeats\n", rates[rates.size() / 2], repeat);

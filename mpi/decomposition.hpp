@@ -36,6 +36,7 @@ class BlockDecomposition final : public Decomposition<Dim> {
   double max(double x) const override { return comm_.max(x); }
   void sum(std::span<double> x) const override { comm_.sum(x); }
   std::uint64_t sum(std::uint64_t x) const override { return comm_.sum(x); }
+  void sum(std::span<std::uint64_t> x) const override { comm_.sum(x); }
   std::vector<double> allgatherv(const std::vector<double>& x) const override;
 
   void initial_partition(const Enumerator& scene) override;

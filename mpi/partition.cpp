@@ -129,6 +129,15 @@ std::vector<int> relabel_to_overlap(const std::vector<int>& old, const std::vect
     to[a] = nextfree;
     used[static_cast<std::size_t>(nextfree)] = 1;
   }
+  // The greedy matching is not optimal: keep the labels as METIS gave them
+  // when that overlaps the old map more (measured on a slab map: 1393
+  // particles moved unrelabelled against 1923 relabelled).
+  double greedy = 0, identity = 0;
+  for (std::size_t a = 0; a < P; ++a) {
+    greedy += ov[a * P + static_cast<std::size_t>(to[a])];
+    identity += ov[a * P + a];
+  }
+  if (identity > greedy) return fresh;
   std::vector<int> r(fresh.size());
   for (std::size_t k = 0; k < fresh.size(); ++k) r[k] = to[static_cast<std::size_t>(fresh[k])];
   return r;

@@ -62,7 +62,7 @@ class Section {
     YAML::Node n = raw(key);
     double v = 0;
     if (!n) {
-      if (!def) fail(node_, kp, "missing (required)");
+      if (!def) fail(node_, kp, missing_message());
       v = *def;
     } else {
       if (!n.IsScalar()) fail(n, kp, "expected a number");
@@ -88,7 +88,7 @@ class Section {
     YAML::Node n = raw(key);
     std::int64_t v = 0;
     if (!n) {
-      if (!def) fail(node_, kp, "missing (required)");
+      if (!def) fail(node_, kp, missing_message());
       v = *def;
     } else {
       if (!n.IsScalar()) fail(n, kp, "expected an integer");
@@ -102,6 +102,19 @@ class Section {
     resolved_[key] = v;
     return v;
   }
+
+  /// "missing (required)", naming the section's keys not (yet) known, which
+  /// are often the misspelt one.
+  std::string missing_message() const {
+    std::string unknown;
+    if (node_ && node_.IsMap())
+      for (auto it = node_.begin(); it != node_.end(); ++it)
+        if (!seen_.count(it->first.Scalar()) && !known_later(it->first.Scalar()))
+          unknown += (unknown.empty() ? "" : ", ") + it->first.Scalar();
+    return unknown.empty() ? "missing (required)" : "missing (required); unexpected key(s) here: " + unknown;
+  }
+  /// Keys of this section that are read after the current one (so not unknown).
+  bool known_later(const std::string&) const { return false; }
 
   bool boolean(const std::string& key, bool def) {
     const std::string kp = join(path_, key);
@@ -125,7 +138,7 @@ class Section {
     YAML::Node n = raw(key);
     std::string v;
     if (!n) {
-      if (!def) fail(node_, kp, "missing (required)");
+      if (!def) fail(node_, kp, missing_message());
       v = *def;
     } else {
       if (!n.IsScalar()) fail(n, kp, "expected a string");
@@ -148,7 +161,7 @@ class Section {
     YAML::Node n = raw(key);
     std::vector<double> v;
     if (!n) {
-      if (!def) fail(node_, kp, "missing (required)");
+      if (!def) fail(node_, kp, missing_message());
       v = *def;
     } else {
       if (!n.IsSequence() || n.size() != len)
@@ -241,11 +254,16 @@ void apply_override(YAML::Node& root, const std::string& file, const std::string
       if (idx >= cur.size())
         throw ConfigError(file + ": --set " + path + ": index " + p + " past the end of the list");
       chain.push_back(cur[idx]);
+    } else if (cur.IsScalar()) {
+      throw ConfigError(file + ": --set " + path + ": '" + parts[i - 1 < parts.size() ? i - 1 : 0] +
+                        "' is a value, not a section");
     } else {
       chain.push_back(cur[p]);
     }
   }
   YAML::Node last = chain.back();
+  if (last.IsScalar())
+    throw ConfigError(file + ": --set " + path + ": the parent of '" + parts.back() + "' is a value, not a section");
   if (last.IsSequence()) {
     std::size_t idx = 0;
     try {
@@ -384,7 +402,7 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
   {  // refinement
     Section r = top.sub("refinement");
     auto& R = c.refinement;
-    R.mode = r.choice("mode", std::string("none"), {"none", "dynamic", "static"});
+    R.mode = r.choice("mode", std::string("none"), {"none", "dynamic"});
     R.criterion = r.choice("criterion", std::string("velocity"), {"velocity", "zone"});
     R.velocity_threshold = r.number("velocity_threshold", 10.0, positive, "> 0");
     R.epsilon = r.number("epsilon", 0.55, [](double v) { return v > 0 && v < 1; }, "0 < epsilon < 1");
@@ -417,6 +435,9 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
     auto& O = c.output;
     O.snapshot_every = o.number("snapshot_every", 0.0, nonneg, ">= 0 simulated seconds");
     O.checkpoint_every = o.number("checkpoint_every", 0.0, nonneg, ">= 0 simulated seconds");
+    O.checkpoint_wall_interval = o.number("checkpoint_wall_interval", 0.0, nonneg, ">= 0 wall seconds");
+    O.checkpoint_keep = static_cast<int>(o.integer("checkpoint_keep", 3, [](std::int64_t v) { return v >= 1; }, ">= 1"));
+    O.checkpoint_at_end = o.boolean("checkpoint_at_end", true);
     O.diagnostics_every = static_cast<int>(o.integer("diagnostics_every", 1, [](std::int64_t v) { return v >= 1; }, ">= 1 steps"));
     O.progress_interval = o.number("progress_interval", 1.0, nonneg, ">= 0 wall seconds");
     Section p = o.sub("probes");
@@ -452,7 +473,7 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
     Section d = top.sub("decomposition");
     auto& Dc = c.decomposition;
     Dc.rebalance_trigger = d.number("rebalance_trigger", 1.05, [](double v) { return v >= 1; }, ">= 1");
-    Dc.block_cells = static_cast<int>(d.integer("block_cells", 2, [](std::int64_t v) { return v >= 1 && v <= 64; }, "1 .. 64"));
+    Dc.block_cells = static_cast<int>(d.integer("block_cells", 2, [](std::int64_t v) { return v >= 2 && v <= 64; }, "2 .. 64"));
     Dc.rebalance_every = static_cast<int>(d.integer("rebalance_every", 0, [](std::int64_t v) { return v >= 0; }, ">= 0"));
     d.finish();
   }

@@ -69,7 +69,7 @@ struct CaseConfig {
   std::vector<BlockSpec> blocks;
 
   struct Refinement {
-    std::string mode = "none";  ///< none | dynamic | static
+    std::string mode = "none";  ///< none | dynamic
     std::string criterion = "velocity";
     double velocity_threshold = 10;
     std::vector<ZoneSpec> zones;
@@ -83,6 +83,9 @@ struct CaseConfig {
   struct Output {
     double snapshot_every = 0;    ///< simulated seconds, 0 = off
     double checkpoint_every = 0;  ///< simulated seconds, 0 = off
+    double checkpoint_wall_interval = 0;  ///< wall seconds between checkpoints, 0 = off
+    int checkpoint_keep = 3;              ///< newest checkpoints kept
+    bool checkpoint_at_end = true;
     int diagnostics_every = 1;    ///< steps
     double progress_interval = 1; ///< wall seconds between progress lines
     bool surge_front = false;

@@ -42,6 +42,7 @@ class Decomposition {
   virtual double max(double x) const = 0;
   virtual void sum(std::span<double> x) const = 0;
   virtual std::uint64_t sum(std::uint64_t x) const = 0;
+  virtual void sum(std::span<std::uint64_t> x) const = 0;
   /// All ranks' values, concatenated in rank order, on every rank.
   virtual std::vector<double> allgatherv(const std::vector<double>& x) const = 0;
 

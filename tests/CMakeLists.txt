@@ -27,5 +27,35 @@ splitsph_test(test_kernel SOURCES test_kernel.cpp LIBS sph_core)
 splitsph_test(test_cell_list SOURCES test_cell_list.cpp LIBS sph_core)
 splitsph_test(test_config SOURCES test_config.cpp LIBS sph_core)
 splitsph_test(test_kernel_error SOURCES test_kernel_error.cpp LIBS sph_core)
+splitsph_test(test_refine SOURCES test_refine.cpp LIBS sph_core)
 splitsph_test(test_snapshot SOURCES test_snapshot.cpp LIBS sph_io RANKS 1 2 3)
-splitsph_test(test_physics SOURCES test_physics.cpp mpi_main.cpp LIBS sph_app RANKS 1 2)
+splitsph_test(test_decomposition SOURCES test_decomposition.cpp mpi_main.cpp LIBS sph_mpi RANKS 1 2 3 4)
+add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}")
+splitsph_test(test_physics SOURCES test_physics.cpp mpi_main.cpp LIBS sph_app RANKS 1 2 LABELS slow)
+
+# Same answer on any number of ranks and threads: the dam break with dynamic
+# refinement (about 200 splits and 20-30 rebalances in 2500 steps) run on 1,
+# 2, 3 and 4 ranks (and on 2 threads) must end in the same particle state, to
+# the bit, after sorting by id (tools/compare_snapshots.py).
+set(SPLITSPH_RANKS_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set refinement.mode=dynamic
+    --set time.max_steps=2500 --set output.snapshot_every=100 --set output.diagnostics_every=50)
+foreach(np 1 2 3 4)
+  add_test(NAME ranks_run_np${np}
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe $<TARGET_FILE:splitsph>
+                   ${SPLITSPH_RANKS_ARGS} --out ${CMAKE_CURRENT_BINARY_DIR}/ranks/np${np})
+  set_tests_properties(ranks_run_np${np} PROPERTIES PROCESSORS ${np} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                       FIXTURES_SETUP ranks_np${np} LABELS mpi)
+endforeach()
+add_test(NAME ranks_run_threads2
+         COMMAND $<TARGET_FILE:splitsph> ${SPLITSPH_RANKS_ARGS} --threads 2
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/ranks/threads2)
+set_tests_properties(ranks_run_threads2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                     FIXTURES_SETUP ranks_threads2)
+foreach(other np2 np3 np4 threads2)
+  add_test(NAME ranks_identical_np1_${other}
+           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
+                   ${CMAKE_CURRENT_BINARY_DIR}/ranks/np1/snapshots/snapshot_000001.h5
+                   ${CMAKE_CURRENT_BINARY_DIR}/ranks/${other}/snapshots/snapshot_000001.h5)
+  set_tests_properties(ranks_identical_np1_${other} PROPERTIES FIXTURES_REQUIRED "ranks_np1;ranks_${other}")
+endforeach()

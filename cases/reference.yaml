@@ -1,0 +1,207 @@
+# splitsph case reference: EVERY key of the case schema, with its type, unit,
+# default, allowed values and what it does. The schema's source of truth is
+# src/config.cpp; when the two disagree, this file is the one that is wrong.
+#
+# This file is also a valid case (a water layer with a falling drop, shaped
+# like the paper's drop splash, METHOD.md; it is not the tuned case):
+#   splitsph run cases/reference.yaml --set time.max_steps=1 --out /tmp/ref
+#
+# Rules that hold for every key:
+# - Unknown keys are an error (a typo never passes silently).
+# - A key marked "required" has no default; every other key may be left out
+#   and takes the default shown. Keys shown commented out ("# key: ...")
+#   have a default derived from other keys; uncomment one to override it.
+# - Any key can be overridden from the command line, before validation:
+#     --set resolution.dx=0.4  --set blocks.0.upper.1=12  --set refinement.mode=dynamic
+#   (list elements by index, counted from 0; the value is parsed as YAML, so
+#   --set tank.lower=[0,0] works too).
+# - Errors name the file, the line and the key path, e.g.
+#     case.yaml:8: key 'resolution.dx': value 0 out of range (> 0)
+#   (for a value given by --set: "case.yaml: --set resolution.dx: key ...").
+# - Every run writes the fully resolved parameters (defaults and derived
+#   values such as the sound speed filled in) to OUT/parameters.yaml and into
+#   OUT/run.json.
+# Units are SI: m, s, kg, Pa. Types: number (real), integer, bool (true|false),
+# string, choice (one of the listed words), list[D] (D numbers, D = dimension).
+
+# string, required. Case name: the default output folder is out/<name>; must be
+# non-empty and contain no '/'.
+name: reference
+
+# integer, default 2. Space dimension; only 2 is built in this version.
+dimension: 2
+
+# The tank: an axis-aligned box holding the fluid, one boundary type per side.
+tank:
+  lower: [-12.5, 0]         # list[D] m, required. Lower corner.
+  upper: [12.5, 20]         # list[D] m, required. Upper corner; > lower on every axis.
+  # Boundary type of each side, choice, default no_slip:
+  #   no_slip   - wall by mirror (ghost) particles, zero velocity at the wall
+  #               in the viscous terms;
+  #   free_slip - wall by mirror particles, tangential velocity free;
+  #   open      - no wall: particles may leave (a free surface above the water);
+  #   periodic  - the axis wraps around; must be set on both sides of the
+  #               axis, and the axis must be at least twice the kernel
+  #               support (4 h) long.
+  # Keys: x_min, x_max, y_min, y_max (z_min, z_max would follow in 3D).
+  boundaries:
+    x_min: no_slip
+    x_max: no_slip
+    y_min: no_slip
+    y_max: open
+
+# list[D] m/s^2, default all 0. Gravity vector. Its norm g is used for the
+# automatic reference speed (fluid) and for the surge-front time axis.
+gravity: [0, -9.81]
+
+resolution:
+  # number m, required, > 0. Initial particle spacing d_ref of the blocks
+  # (a block may set its own dx). The particle mass is rho0 dx^D.
+  dx: 0.833334
+  # number, default 1.3, 0.5 .. 4. Smoothing length over spacing: h = h_over_dx * dx
+  # (kernel support 2h). Daughters of a split get h_d = refinement.alpha * h.
+  h_over_dx: 1.3
+
+# Fluid blocks: list, required, at least one. Particles are placed on a
+# lattice per block, ids in block order then lattice order. Every block must
+# lie inside the tank.
+blocks:
+  # A rectangle: particle centres at lower + (k + 1/2) dx, so that the block's
+  # edges are the particle volumes' edges.
+  - shape: rectangle        # choice, required: rectangle | circle
+    lower: [-12.5, 0]       # list[D] m, required (rectangle). Lower corner.
+    upper: [12.5, 10]       # list[D] m, required (rectangle). Upper corner; > lower.
+    velocity: [0, 0]        # list[D] m/s, default all 0. Initial velocity of the block.
+    # dx: 0.833334          # number m, > 0, default resolution.dx. Spacing of this block.
+  # A circle (a drop).
+  - shape: circle
+    center: [0, 13.3]       # list[D] m, required (circle). Centre.
+    radius: 2               # number m, required (circle), > 0.
+    # choice, default rings: rings   - concentric rings at radius k dx with 6k
+    #                                  particles each, the disc's area shared equally;
+    #                        lattice - the square lattice points (through the
+    #                                  centre) within radius - dx/2, mass rho0 dx^D.
+    layout: rings
+    velocity: [0, -2]       # list[D] m/s, default all 0.
+    dx: 0.833334            # number m, > 0, default resolution.dx.
+
+# Weakly compressible fluid, Tait equation of state (METHOD.md):
+#   p = B ((rho/rho0)^gamma - 1),  B = c0^2 rho0 / gamma.
+fluid:
+  density: 1000             # number kg/m^3, default 1000, > 0. Reference density rho0.
+  gamma: 7                  # number, default 7, >= 1. Tait exponent.
+  # number, default 0.1, 0 < mach < 1. Mach number of the reference speed:
+  # c0 = reference_speed / mach (Mach 0.1 keeps density fluctuations ~1%).
+  mach: 0.1
+  # number m/s, >= 0, default sqrt(2 g H), H = the highest block top above
+  # the tank floor (tank.lower of the last axis) and g = |gravity|.
+  # reference_speed: 17.3  # here sqrt(2 g 15.3 m), the top of the drop
+  # number m/s, > 0, default reference_speed / mach. Give it explicitly when
+  # there is no gravity (the derived value would be 0, an error).
+  # sound_speed: 173
+  # choice, default allow: allow | clamp. clamp: p = max(p, 0), no tension
+  # (keeps a spreading front from pulling itself through a wall).
+  negative_pressure: allow
+  # choice, default hydrostatic: hydrostatic | zero. hydrostatic: rectangle
+  # blocks start with p = rho0 |g| (top - y) below their own top, and the
+  # matching density; zero: p = 0, rho = rho0. Circles always start at rho0.
+  initial_pressure: hydrostatic
+
+# Monaghan artificial viscosity (applied only for approaching pairs) and an
+# optional laminar viscosity (Morris, Fox & Zhu 1997).
+viscosity:
+  alpha: 0.1                # number, default 0.1, >= 0. alpha_Pi (linear term).
+  beta: 0.0                 # number, default 0, >= 0. beta_Pi (quadratic term).
+  laminar: 0.0              # number m^2/s, default 0 (off), >= 0. Kinematic viscosity nu.
+
+time:
+  end: 2.0                  # number s, required, > 0. Simulated end time.
+  # number, default 0.2, 0 < cfl <= 1. Time-step factor:
+  # dt = cfl min(h/(c + max|mu|), sqrt(h/|a|)) (and <= 0.125 h^2/nu with laminar).
+  cfl: 0.2
+  max_steps: 0              # integer, default 0 (no limit), >= 0. Stop after this many steps.
+
+# Particle refinement (METHOD.md, "Refinement"; src/refine/refine.hpp). A
+# refined particle of level k is replaced by 4 daughters at the corners of a
+# square of side epsilon*d_ref(k) centred on it, d_ref(k) = dx / 2^k, with
+# m/4, the parent's velocity, h_d = alpha h and level k + 1; their density is
+# the CSPM interpolation at their positions. A parent whose daughters would
+# come closer than d_ref(k+1)/4 to a wall is left unsplit in that wave.
+refinement:
+  # choice, default none: none    - no refinement;
+  #                       dynamic - split particles during the run, in waves
+  #                                 (every `every` steps), when they meet the
+  #                                 criterion: the paper's dynamic refinement.
+  # The paper's "fully refined" runs are not a mode: they are plain runs at
+  # half the spacing (resolution.dx halved, same h_over_dx; cases/dambreak.yaml).
+  mode: none
+  # choice, default velocity: velocity - split when |v| > velocity_threshold;
+  #                           zone     - split inside any of the zones below
+  #                                      (needs at least one zone when mode != none).
+  criterion: velocity
+  velocity_threshold: 10.0  # number m/s, default 10, > 0. v_max of the velocity criterion.
+  epsilon: 0.55             # number, default 0.55, 0 < epsilon < 1. Daughter square side / d_ref(k).
+  alpha: 0.7                # number, default 0.7, 0 < alpha <= 1. Daughter h / parent h.
+  # choice, default aligned: aligned         - the daughters' square is axis-aligned;
+  #                          random_rotation - rotated by an angle in [0, pi/2) drawn
+  #                                            from (seed, parent id): the same on
+  #                                            any number of ranks.
+  pattern: aligned
+  seed: 12345               # integer, default 12345, >= 0. Key of the random_rotation angles.
+  # integer, default 1, 1 .. 7. Particles at this level are not split again:
+  # an original particle is split at most max_level times (level 0 = original).
+  max_level: 1
+  every: 1                  # integer steps, default 1, >= 1. Steps between refinement waves.
+  # list of boxes, default empty. Regions of the zone criterion (closed boxes),
+  # each with lower and upper (list[D] m, both required). Unused by velocity.
+  zones:
+    - lower: [-12.5, 0]
+      upper: [12.5, 10]
+
+output:
+  # number s (simulated), default 0 (off), >= 0. Interval between snapshots
+  # (snapshots/snapshot_NNNNNN.h5 + snapshots.xdmf); the time step is cut to
+  # land on each snapshot time. The initial state is always written when on.
+  snapshot_every: 0.5
+  # Checkpoints: checkpoints/checkpoint_NNNNNN.h5, everything needed to go on
+  # with `splitsph run CASE --out DIR --restart latest` (or a file). A run
+  # stopped by SIGTERM, SIGUSR1 or a file DIR/STOP writes one and exits.
+  # number s (simulated), default 0 (off), >= 0. Interval between checkpoints.
+  checkpoint_every: 0
+  # number s (wall clock), default 0 (off), >= 0. Also a checkpoint whenever
+  # this much wall time has passed since the last one.
+  checkpoint_wall_interval: 0
+  checkpoint_keep: 3        # integer, default 3, >= 1. The newest this many are kept, older ones deleted.
+  checkpoint_at_end: true   # bool, default true. Write a checkpoint of the final state.
+  # integer steps, default 1, >= 1. A row of diagnostics.csv every k steps.
+  diagnostics_every: 10
+  # number s (wall clock), default 1, >= 0. Interval between progress lines on
+  # the terminal (--quiet turns them off).
+  progress_interval: 1.0
+  # Scene measurements, written to OUT/probes/ every step.
+  probes:
+    # surge_front.csv: columns time, t_sqrt_g_over_H0, Z, Z_over_Z0, where
+    # Z = max over fluid particles of (x + dx_i/2) - origin (the front's edge).
+    surge_front:
+      enabled: false        # bool, default false.
+      origin: -12.5         # number m, default tank.lower[0]. x from which Z is measured.
+      Z0: 25                # number m, default 1, > 0. Initial front distance (Z/Z0 = 1 at t = 0).
+      H0: 25                # number m, default 1, > 0. Height of the time scale t sqrt(g/H0).
+    # list of numbers m, default empty, each inside the tank (x). Positions
+    # where water_height.csv records the water column height, one column
+    # per position named H_at_x=<x> (a detached splash above is not counted).
+    water_height: [0, 6.25]
+
+# Domain decomposition over MPI ranks: blocks of neighbour cells assigned to
+# ranks by METIS, one communication plan per layout.
+decomposition:
+  # number, default 1.05, >= 1. Repartition (METIS) when the imbalance
+  # max/mean cost per rank exceeds this, checked after each refinement wave
+  # and every rebalance_every steps.
+  rebalance_trigger: 1.05
+  # integer, default 2, 2 .. 64. Neighbour cells (side >= kernel support) per
+  # block edge: the unit of work assigned to a rank.
+  block_cells: 2
+  # integer steps, default 0 (only after refinement waves), >= 0. Also check
+  # the imbalance every this many steps.
+  rebalance_every: 0

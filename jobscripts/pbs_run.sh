@@ -1,0 +1,37 @@
+#!/bin/bash
+# PBS (PBS Pro / OpenPBS) job for a long splitsph run that is cut into
+# wall-time-limited jobs. Fill in the <...> fields and the variables below,
+# then, from the folder that holds the case (paths relative to it):
+#   qsub jobscripts/pbs_run.sh
+# PBS has no "signal me before the limit" option (Slurm's --signal), so the
+# run is wrapped in timeout, which sends SIGUSR1 to mpirun (Open MPI forwards
+# it to the ranks) WALL - 300 s after the start: splitsph finishes the step,
+# writes a checkpoint and exits 3, and this job resubmits itself; the next one
+# continues with --restart latest. (Torque with Moab: "#PBS -l
+# signal=USR1@300" instead of timeout.) Keep WALL equal to walltime below.
+#PBS -N splitsph
+#PBS -l select=<NODES>:ncpus=<TASKS_PER_NODE>:mpiprocs=<TASKS_PER_NODE>
+#PBS -l walltime=<HH:MM:SS>
+#PBS -A <ACCOUNT>
+#PBS -j oe
+
+CASE=cases/dambreak.yaml              # case file
+OUT=out/dambreak                      # output folder, shared by every job of the chain
+NP=4                                  # MPI ranks in all: NODES * TASKS_PER_NODE
+WALL=3600                             # the walltime above, in seconds
+SPLITSPH=build/splitsph               # the binary
+SCRIPT=jobscripts/pbs_run.sh          # this file, to resubmit
+SETS=()                               # e.g. (--set refinement.mode=dynamic)
+
+cd "$PBS_O_WORKDIR"
+RESTART=()
+ls "$OUT"/checkpoints/checkpoint_*.h5 >/dev/null 2>&1 && RESTART=(--restart latest)
+
+timeout --preserve-status -s USR1 $((WALL - 300)) \
+  mpirun -np "$NP" "$SPLITSPH" run "$CASE" --out "$OUT" "${SETS[@]}" "${RESTART[@]}"
+rc=$?
+
+# 3: stopped early (signal or an OUT/STOP file) after a checkpoint: go on.
+# To end a chain early: touch "$OUT/STOP" and qdel the queued job.
+[ $rc -eq 3 ] && qsub "$SCRIPT"
+exit $rc

@@ -1,0 +1,249 @@
+// Candidate selection and the split of a parent into four daughters; see the
+// header for the pattern, the fields, the wall rule and the preconditions.
+#include "src/refine/refine.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "src/kernel.hpp"
+
+namespace sph::refine {
+
+double Params::d_ref(int level) const { return std::ldexp(d_ref0, -level); }
+
+Params make_params(const CaseConfig& c) {
+  const auto& R = c.refinement;
+  Params p;
+  if (R.criterion == "velocity") p.criterion = Criterion::Velocity;
+  else if (R.criterion == "zone") p.criterion = Criterion::Zone;
+  else throw ConfigError(c.file + ": refinement.criterion: unknown criterion '" + R.criterion + "'");
+  if (R.pattern == "aligned") p.pattern = Pattern::Aligned;
+  else if (R.pattern == "random_rotation") p.pattern = Pattern::RandomRotation;
+  else throw ConfigError(c.file + ": refinement.pattern: unknown pattern '" + R.pattern + "'");
+  p.velocity_threshold = R.velocity_threshold;
+  p.zones = R.zones;
+  p.epsilon = R.epsilon;
+  p.alpha = R.alpha;
+  p.seed = R.seed;
+  p.max_level = std::min(R.max_level, ids::kMaxLevel);
+  p.d_ref0 = c.dx;
+  return p;
+}
+
+double halo_margin(const Params& p) {
+  const double a = 0.5 * p.epsilon * p.d_ref0;
+  return p.pattern == Pattern::Aligned ? a : std::numbers::sqrt2 * a;
+}
+
+namespace {
+std::uint64_t splitmix64(std::uint64_t z) {
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+}  // namespace
+
+double counter_uniform(std::uint64_t key, std::uint64_t counter) {
+  const std::uint64_t z = splitmix64(splitmix64(key) ^ counter);
+  return static_cast<double>(z >> 11) * 0x1.0p-53;
+}
+
+double rotation_angle(const Params& p, std::uint64_t id) {
+  if (p.pattern == Pattern::Aligned) return 0.0;
+  return 0.5 * std::numbers::pi * counter_uniform(p.seed, id);
+}
+
+template <int Dim>
+std::vector<std::uint32_t> select_candidates(const ParticleSet<Dim>& ps, const Params& p) {
+  std::vector<std::uint32_t> out;
+  const double thr2 = p.velocity_threshold * p.velocity_threshold;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (static_cast<int>(ps.level[i]) >= p.max_level) continue;
+    if (ps.kind[i] != static_cast<std::uint8_t>(Kind::Fluid)) continue;
+    bool take = false;
+    if (p.criterion == Criterion::Velocity) {
+      take = ps.v[i].squaredNorm() > thr2;
+    } else {
+      for (const auto& z : p.zones) {
+        bool in = true;
+        for (int d = 0; d < Dim && in; ++d) {
+          const auto k = static_cast<std::size_t>(d);
+          in = ps.x[i][d] >= z.lower[k] && ps.x[i][d] <= z.upper[k];
+        }
+        if (in) { take = true; break; }
+      }
+    }
+    if (take) out.push_back(static_cast<std::uint32_t>(i));
+  }
+  return out;
+}
+
+template <int Dim>
+SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::vector<std::uint32_t>& parents,
+                 const Params& p, const Walls<Dim>& walls, const TaitEos& eos) {
+  static_assert(Dim == 2, "refine::split: the four-daughter square pattern is 2D only");
+  using V = Vec<Dim>;
+  using Kernel = CubicSpline<Dim>;
+  constexpr int kDaughters = 4;
+
+  if (cells.size() != ps.size())
+    throw std::logic_error("refine::split: the cell list has " + std::to_string(cells.size()) +
+                           " entries, the particle set " + std::to_string(ps.size()));
+  for (std::size_t k = 0; k < parents.size(); ++k) {
+    const std::uint32_t n = parents[k];
+    if (n >= ps.n_owned)
+      throw std::invalid_argument("refine::split: parent index " + std::to_string(n) + " is not owned (n_owned " +
+                                  std::to_string(ps.n_owned) + ")");
+    if (k > 0 && n <= parents[k - 1])
+      throw std::invalid_argument("refine::split: parent indices must be strictly ascending (" +
+                                  std::to_string(parents[k - 1]) + ", " + std::to_string(n) + ")");
+    if (static_cast<int>(ps.level[n]) >= std::min(p.max_level, ids::kMaxLevel))
+      throw std::invalid_argument("refine::split: particle id " + std::to_string(ps.id[n]) + " is at level " +
+                                  std::to_string(ps.level[n]) + ", max_level " + std::to_string(p.max_level));
+  }
+  SplitStats stats;
+  if (parents.empty()) {
+    ps.drop_copies();
+    return stats;
+  }
+
+  // The stencil of 5^Dim cells around the parent's cell covers every
+  // neighbour j of a daughter (|x_d - x_j| < 2 h_j <= cell size) as long as a
+  // daughter is at most one cell size from its parent per axis: the largest
+  // offset, sqrt(2) a, must not exceed 2 h_max <= cell size.
+  const std::size_t n_all = ps.size();
+  double h_max = 0;
+  for (std::size_t j = 0; j < n_all; ++j) h_max = std::max(h_max, ps.h[j]);
+  IVec<Dim> lo = IVec<Dim>::Constant(std::numeric_limits<std::int64_t>::max());
+  IVec<Dim> hi = IVec<Dim>::Constant(std::numeric_limits<std::int64_t>::min());
+  for (std::size_t j = 0; j < n_all; ++j) {
+    lo = lo.cwiseMin(cells.coord(j));
+    hi = hi.cwiseMax(cells.coord(j));
+  }
+
+  // --- 1. everything from the pre-split configuration ----------------------
+  struct Daughter {
+    V x;
+    double rho;
+  };
+  std::vector<Daughter> dau;
+  std::vector<std::uint32_t> accepted;
+  dau.reserve(kDaughters * parents.size());
+  accepted.reserve(parents.size());
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> ranges;
+  for (const std::uint32_t n : parents) {
+    const int lev = ps.level[n];
+    const double a = 0.5 * p.epsilon * p.d_ref(lev);
+    if (std::numbers::sqrt2 * a > 2.0 * h_max)
+      throw std::logic_error("refine::split: daughter offset " + std::to_string(std::numbers::sqrt2 * a) +
+                             " m exceeds 2 h_max = " + std::to_string(2.0 * h_max) + " m (particle id " +
+                             std::to_string(ps.id[n]) + ")");
+    const double t = rotation_angle(p, ps.id[n]);
+    const double c = p.pattern == Pattern::Aligned ? 1.0 : std::cos(t);
+    const double s = p.pattern == Pattern::Aligned ? 0.0 : std::sin(t);
+    const V u(a * c, a * s), w(-a * s, a * c);
+    const V o0 = u + w, o1 = w - u;
+    const std::array<V, kDaughters> off{o0, o1, V(-o0), V(-o1)};
+    std::array<V, kDaughters> xd;
+    for (int k = 0; k < kDaughters; ++k) xd[static_cast<std::size_t>(k)] = ps.x[n] + off[static_cast<std::size_t>(k)];
+
+    // Wall rule.
+    const double clearance = p.wall_clearance * p.d_ref(lev + 1);
+    bool too_close = false;
+    for (const V& x : xd)
+      for (int d = 0; d < Dim; ++d)
+        for (int sd = 0; sd < 2; ++sd)
+          if (walls.is_wall(d, sd) && walls.distance(x, d, sd) < clearance) too_close = true;
+    if (too_close) {
+      ++stats.refused_wall;
+      continue;
+    }
+
+    // Non-empty cells within two cells of the parent's, in ascending order()
+    // position = global lexicographic cell order (each once).
+    ranges.clear();
+    const IVec<Dim> cn = cells.coord(n);
+    IVec<Dim> sh = IVec<Dim>::Constant(-1);
+    while (true) {
+      const IVec<Dim> centre = cn + sh;
+      bool inside = true;
+      for (int d = 0; d < Dim; ++d) inside = inside && centre[d] >= lo[d] && centre[d] <= hi[d];
+      if (inside)
+        cells.for_each_stencil_cell(centre, [&](std::uint32_t b, std::uint32_t e) { ranges.emplace_back(b, e); });
+      int d = Dim - 1;
+      while (d >= 0 && sh[d] == 1) sh[d--] = -1;
+      if (d < 0) break;
+      ++sh[d];
+    }
+    std::sort(ranges.begin(), ranges.end());
+    ranges.erase(std::unique(ranges.begin(), ranges.end()), ranges.end());
+
+    const auto& ord = cells.order();
+    for (const V& x : xd) {
+      double num = 0.0, den = 0.0;
+      for (const auto& [b, e] : ranges)
+        for (std::uint32_t q = b; q < e; ++q) {
+          const std::uint32_t j = ord[q];
+          const double hj = ps.h[j];
+          const double r2 = (x - ps.x[j]).squaredNorm();
+          if (r2 >= 4.0 * hj * hj) continue;
+          const double W = Kernel::W(std::sqrt(r2), hj);
+          num += ps.m[j] * W;
+          den += ps.m[j] / ps.rho[j] * W;
+        }
+      if (!(den > 0))
+        throw std::logic_error("refine::split: no neighbour at a daughter of particle id " + std::to_string(ps.id[n]));
+      dau.push_back({x, num / den});
+    }
+    accepted.push_back(n);
+  }
+
+  // --- 2. modify: append daughters, remove parents, drop copies ------------
+  ps.drop_copies();
+  ps.reserve(ps.n_owned + kDaughters * accepted.size());
+  for (std::size_t k = 0; k < accepted.size(); ++k) {
+    const std::uint32_t n = accepted[k];
+    for (unsigned d = 0; d < kDaughters; ++d) {
+      const Daughter& D = dau[kDaughters * k + d];
+      const std::size_t i = ps.append_copy(n);  // every field as the parent's, then:
+      ps.id[i] = ids::daughter(ps.id[n], d);
+      ps.x[i] = D.x;
+      for (int ax = 0; ax < Dim; ++ax) {
+        if (!walls.periodic(ax)) continue;
+        const double L = walls.upper[ax] - walls.lower[ax];
+        double& xa = ps.x[i][ax];
+        if (xa >= walls.upper[ax]) xa -= L;
+        else if (xa < walls.lower[ax]) xa += L;
+        if (xa >= walls.upper[ax]) xa = walls.lower[ax];  // -tiny + L rounded up to upper
+      }
+      ps.m[i] = 0.25 * ps.m[n];
+      ps.h[i] = p.alpha * ps.h[n];
+      ps.level[i] = static_cast<std::uint8_t>(ps.level[n] + 1);
+      ps.rho[i] = D.rho;
+      ps.p[i] = eos.pressure(D.rho);
+      ps.vh[i] = ps.v[n];
+      ps.rhoh[i] = D.rho;
+      ps.vvisc[i] = ps.v[n];
+      // v, a, drho, kind: the parent's (copied).
+    }
+  }
+  std::vector<char> remove(ps.size(), 0);
+  for (const std::uint32_t n : accepted) remove[n] = 1;
+  ps.n_owned = ps.size();
+  ps.remove_owned(remove);
+  stats.split = accepted.size();
+  return stats;
+}
+
+template std::vector<std::uint32_t> select_candidates<2>(const ParticleSet<2>&, const Params&);
+template SplitStats split<2>(ParticleSet<2>&, const CellList<2>&, const std::vector<std::uint32_t>&, const Params&,
+                             const Walls<2>&, const TaitEos&);
+
+}  // namespace sph::refine

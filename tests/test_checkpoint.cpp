@@ -1,0 +1,612 @@
+// io/checkpoint: write on P ranks, read back on the same P ranks in even
+// slabs, bit for bit (every kCheckpoint field set from the particle id, and
+// every CheckpointState member); every kind of bad checkpoint is an io::Error
+// naming the file and the problem, on every rank; latest_checkpoint() skips
+// .tmp and incomplete files; prune_checkpoints() keeps the newest K; the
+// fault-injection delay holds the write between the datasets and the rename.
+// Run under mpirun with 1, 2 and 3 ranks (main: mpi_main.cpp).
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "io/checkpoint.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/snapshot.hpp"
+#include "mpi/comm.hpp"
+#include "src/particles.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace io = sph::io;
+using sph::FieldInfo;
+using sph::ParticleSet;
+
+const sph::mpi::Comm* g_comm = nullptr;
+std::string g_dir;  // scratch folder shared by all ranks
+
+const sph::mpi::Comm& comm() { return *g_comm; }
+std::string scratch(const std::string& name) { return g_dir + "/" + name; }
+
+/// Creates the communicator and the scratch folder before the tests and
+/// removes them after (before mpi_main's MPI_Finalize).
+class ScratchEnvironment : public ::testing::Environment {
+ public:
+  void SetUp() override {
+    g_comm = new sph::mpi::Comm;
+    std::string dir;
+    if (g_comm->root()) {
+      std::string tmpl = (fs::temp_directory_path() / "splitsph_test_checkpoint_XXXXXX").string();
+      if (mkdtemp(tmpl.data()) == nullptr) g_comm->abort("test_checkpoint: cannot create a scratch folder");
+      dir = tmpl;
+    }
+    g_dir = g_comm->broadcast(dir);
+  }
+  void TearDown() override {
+    g_comm->barrier();
+    if (g_comm->root()) {
+      if (std::getenv("SPLITSPH_KEEP_TEST_FILES") != nullptr)
+        std::printf("test files kept in %s\n", g_dir.c_str());
+      else
+        fs::remove_all(g_dir);
+    }
+    delete g_comm;
+    g_comm = nullptr;
+  }
+};
+
+/// Prints failures of non-root ranks (mpi_main removes their printer).
+class FailurePrinter : public ::testing::EmptyTestEventListener {
+  void OnTestPartResult(const ::testing::TestPartResult& r) override {
+    if (!r.failed() || g_comm == nullptr || g_comm->root()) return;
+    std::fprintf(stderr, "rank %d: %s:%d: failure\n%s\n", g_comm->rank(), r.file_name() ? r.file_name() : "?",
+                 r.line_number(), r.summary());
+  }
+};
+
+[[maybe_unused]] ::testing::Environment* const g_env =
+    ::testing::AddGlobalTestEnvironment(new ScratchEnvironment);
+[[maybe_unused]] const bool g_printer = [] {
+  ::testing::UnitTest::GetInstance()->listeners().Append(new FailurePrinter);
+  return true;
+}();
+
+// --- particles and state derived from ids ------------------------------------
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+/// Plain, daughter and ghost-coded ids (high bits go through the file).
+std::uint64_t make_id(std::uint64_t k) {
+  switch (k % 3) {
+    case 0:
+      return k;
+    case 1:
+      return sph::ids::daughter(sph::ids::daughter(k, k % 4), 3);
+    default:
+      return sph::ids::ghost(k, 31);
+  }
+}
+
+/// A double whose bits depend on (id, field, component): signed zeros,
+/// subnormals, extremes, a wide exponent range.
+double value(std::uint64_t id, int field, int component) {
+  const std::uint64_t h =
+      splitmix64(id * 131 + static_cast<std::uint64_t>(field) * 17 + static_cast<std::uint64_t>(component));
+  switch (h % 16) {
+    case 0:
+      return -0.0;
+    case 1:
+      return std::numeric_limits<double>::denorm_min() * static_cast<double>(h >> 44);
+    case 2:
+      return (h & 16) ? std::numeric_limits<double>::max() : -std::numeric_limits<double>::min();
+    default: {
+      const double mantissa = static_cast<double>(h >> 11) * 0x1p-53;
+      return std::ldexp((h & 32) ? -mantissa : mantissa, static_cast<int>((h >> 6) % 400) - 200);
+    }
+  }
+}
+
+template <class T>
+T expected(std::uint64_t id, int field) {
+  if constexpr (std::same_as<T, double>) {
+    return value(id, field, 0);
+  } else if constexpr (std::same_as<T, std::uint8_t>) {
+    return static_cast<std::uint8_t>((id * 7 + static_cast<std::uint64_t>(field)) & 0xFF);
+  } else if constexpr (std::same_as<T, std::uint64_t>) {
+    return splitmix64(id + static_cast<std::uint64_t>(field));
+  } else {
+    T v;
+    for (int c = 0; c < v.size(); ++c) v[c] = value(id, field, c);
+    return v;
+  }
+}
+
+template <class T>
+T zero() {
+  if constexpr (std::is_arithmetic_v<T>)
+    return T{0};
+  else
+    return T::Zero();
+}
+
+template <class T>
+bool same_bits(const T& a, const T& b) {
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+/// Rank r owns 7 + 5 r particles, rank 1 none; then 3 halo entries whose
+/// values must never reach a file. Every field but the id set from the id.
+template <int Dim>
+ParticleSet<Dim> make_set() {
+  const int r = comm().rank();
+  const std::uint64_t count = r == 1 ? 0 : 7 + 5 * static_cast<std::uint64_t>(r);
+  const std::uint64_t first = comm().exscan(count);
+  ParticleSet<Dim> s;
+  s.resize(count + 3);
+  s.n_owned = count;
+  s.n_halo = 3;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    s.id[i] = i < count ? make_id(first + i) : 0xDEADBEEFull + i;
+    int field = 0;
+    ParticleSet<Dim>::visit(s, [&]<class T>(const FieldInfo& info, std::vector<T>& f) {
+      if (info.name != "id") f[i] = expected<T>(s.id[i], field);
+      ++field;
+    });
+  }
+  return s;
+}
+
+template <int Dim>
+std::uint64_t global_count() {
+  return comm().sum(static_cast<std::uint64_t>(make_set<Dim>().n_owned));
+}
+
+/// Checks entry i: kCheckpoint fields hold their id-derived values, the others zero.
+template <int Dim>
+void check_from_id(const ParticleSet<Dim>& s, std::size_t i) {
+  int field = 0;
+  ParticleSet<Dim>::visit(s, [&]<class T>(const FieldInfo& info, const std::vector<T>& f) {
+    if (info.name != "id") {
+      const T want = (info.uses & sph::kCheckpoint) ? expected<T>(s.id[i], field) : zero<T>();
+      EXPECT_TRUE(same_bits(f[i], want)) << "field " << info.name << " of id " << s.id[i] << " (row " << i
+                                         << ", rank " << comm().rank() << ")";
+    }
+    ++field;
+  });
+}
+
+io::CheckpointState make_state() {
+  io::CheckpointState st;
+  st.case_name = "dam_break";
+  st.parameters = "case: dam_break\nresolution: {dx: 0.01, h_over_dx: 1.3}\ntime: {end: 1.5}\n";
+  st.code_version = "0.1.0-test";
+  st.time = 0.1 + 0.2;
+  st.dt = 1e-5 / 3;
+  st.step = 123456789012ull;
+  st.particle_steps = 1.5e12 + 0.25;
+  st.wall_crossings = 7;
+  st.snapshot_index = 42;
+  st.next_snapshot = 0.35;
+  st.last_snapshot_time = -0.0;
+  st.checkpoint_index = 4;
+  st.next_checkpoint = std::nextafter(0.5, 1.0);
+  st.particles_split = 99;
+  st.rebalances = 3;
+  st.particles_moved = (std::uint64_t{1} << 40) + 1;
+  st.refine_seconds = 12.5;
+  st.rebalance_seconds = 1.0 / 7;
+  return st;
+}
+
+void expect_same_state(const io::CheckpointState& a, const io::CheckpointState& b) {
+  EXPECT_EQ(a.case_name, b.case_name);
+  EXPECT_EQ(a.parameters, b.parameters);
+  EXPECT_EQ(a.code_version, b.code_version);
+#define SPH_EXPECT_BITS(m) EXPECT_TRUE(same_bits(a.m, b.m)) << #m << ": " << a.m << " vs " << b.m
+  SPH_EXPECT_BITS(time);
+  SPH_EXPECT_BITS(dt);
+  SPH_EXPECT_BITS(step);
+  SPH_EXPECT_BITS(particle_steps);
+  SPH_EXPECT_BITS(wall_crossings);
+  SPH_EXPECT_BITS(snapshot_index);
+  SPH_EXPECT_BITS(next_snapshot);
+  SPH_EXPECT_BITS(last_snapshot_time);
+  SPH_EXPECT_BITS(checkpoint_index);
+  SPH_EXPECT_BITS(next_checkpoint);
+  SPH_EXPECT_BITS(particles_split);
+  SPH_EXPECT_BITS(rebalances);
+  SPH_EXPECT_BITS(particles_moved);
+  SPH_EXPECT_BITS(refine_seconds);
+  SPH_EXPECT_BITS(rebalance_seconds);
+#undef SPH_EXPECT_BITS
+}
+
+/// Runs f, expects an io::Error whose message contains every needle.
+template <class F>
+void expect_io_error(F&& f, std::initializer_list<std::string> needles) {
+  try {
+    f();
+    ADD_FAILURE() << "no io::Error thrown on rank " << comm().rank();
+  } catch (const io::Error& e) {
+    const std::string_view what = e.what();
+    for (const std::string& n : needles)
+      EXPECT_NE(what.find(n), std::string_view::npos) << "'" << n << "' not in: " << what;
+  }
+}
+
+template <int Dim>
+void write_good(const std::string& path) {
+  io::write_checkpoint(comm(), path, make_set<Dim>(), make_state());
+}
+
+/// Opens `path` read-write on all ranks, applies f, closes.
+void modify(const std::string& path, const std::function<void(io::File&)>& f) {
+  io::File file = io::File::open(comm(), path, io::Access::kReadWrite);
+  f(file);
+  file.close();
+}
+
+/// Rank 0 only, then everyone waits.
+void on_root(const std::function<void()>& f) {
+  if (comm().root()) f();
+  comm().barrier();
+}
+
+/// Replaces /particles/<name> by `rows` rows of `components` values of type T.
+template <io::Element T>
+void replace_dataset(const std::string& path, const char* name, std::uint64_t rows, std::size_t components) {
+  modify(path, [&](io::File& file) {
+    const io::Group g = file.open_group("particles");
+    ASSERT_GE(H5Ldelete(g.hid(), name, H5P_DEFAULT), 0);
+    const io::Slab slab = io::even_slab(comm(), rows);
+    std::vector<T> data(slab.count * components, T{1});
+    io::write_rows<T>(g, comm(), name, slab, data, components);
+  });
+}
+
+template <int Dim = 2>
+io::CheckpointState read(const std::string& path, const std::string& expected_case = "dam_break") {
+  ParticleSet<Dim> ps;
+  return io::read_checkpoint(comm(), path, expected_case, ps);
+}
+
+// --- round trip ------------------------------------------------------------------
+
+template <int Dim>
+void round_trip(const std::string& path) {
+  const ParticleSet<Dim> set = make_set<Dim>();
+  const io::CheckpointState st = make_state();
+  io::write_checkpoint(comm(), path, set, st);
+  EXPECT_TRUE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  const std::uint64_t n = global_count<Dim>();
+  {
+    const io::File file = io::File::open(comm(), path);
+    EXPECT_EQ(file.read_attribute<std::string>("format"), "splitsph-checkpoint");
+    EXPECT_EQ(file.read_attribute<int>("format_version"), io::kCheckpointFormatVersion);
+    EXPECT_EQ(file.read_attribute<int>("dimension"), Dim);
+    EXPECT_EQ(file.read_attribute<int>("ranks_written"), comm().size());
+    EXPECT_EQ(file.read_attribute<std::uint64_t>("particles"), n);
+    const io::Group g = file.open_group("particles");
+    for (const auto& d : io::particle_datasets<Dim>(sph::kCheckpoint)) EXPECT_TRUE(g.exists(d.name)) << d.name;
+    for (const char* name : {"pressure", "half_step_velocity", "half_step_density", "viscous_velocity"})
+      EXPECT_FALSE(g.exists(name)) << name << " is not a checkpoint field";
+  }
+  ParticleSet<Dim> in;
+  in.resize(5);  // whatever was there goes
+  const io::CheckpointState back = io::read_checkpoint(comm(), path, "dam_break", in);
+  expect_same_state(back, st);
+  const io::Slab slab = io::even_slab(comm(), n);
+  ASSERT_EQ(in.n_owned, slab.count);
+  EXPECT_EQ(in.n_halo, 0u);
+  ASSERT_EQ(in.size(), slab.count);
+  for (std::size_t j = 0; j < in.size(); ++j) {
+    EXPECT_EQ(in.id[j], make_id(slab.begin + j)) << "row " << slab.begin + j;
+    check_from_id(in, j);
+  }
+}
+
+TEST(Checkpoint, RoundTrip2DBitForBit) { round_trip<2>(scratch("rt2/checkpoints/checkpoint_000003.h5")); }
+
+TEST(Checkpoint, RoundTrip3DBitForBit) { round_trip<3>(scratch("rt3/checkpoint_000000.h5")); }
+
+TEST(Checkpoint, EmptyCodeVersionWritesThisVersion) {
+  const std::string path = scratch("version.h5");
+  io::CheckpointState st = make_state();
+  st.code_version.clear();
+  io::write_checkpoint(comm(), path, make_set<2>(), st);
+  EXPECT_EQ(read(path).code_version, SPLITSPH_VERSION);
+}
+
+TEST(Checkpoint, EmptyExpectedCaseAcceptsAnyCase) {
+  const std::string path = scratch("any_case.h5");
+  write_good<2>(path);
+  EXPECT_EQ(read(path, "").case_name, "dam_break");
+}
+
+TEST(Checkpoint, LongParametersText) {
+  // Compact attribute storage holds at most 64 KiB: a resolved case is far
+  // smaller, this checks the limit is not hit by a generous one.
+  const std::string path = scratch("long_parameters.h5");
+  io::CheckpointState st = make_state();
+  st.parameters.clear();
+  while (st.parameters.size() < 40000) st.parameters += "probes: {x: [0.1, 0.2, 0.3, 0.4, 0.5]}\n";
+  io::write_checkpoint(comm(), path, make_set<2>(), st);
+  EXPECT_EQ(read(path).parameters, st.parameters);
+}
+
+TEST(Checkpoint, CompatibleWhenOnlyCodeVersionDiffers) {
+  const std::string path = scratch("other_code_version.h5");
+  write_good<2>(path);
+  modify(path, [](io::File& f) { f.write_attribute("code_version", "9.9.9"); });
+  EXPECT_EQ(read(path).code_version, "9.9.9");
+}
+
+// --- bad checkpoints: io::Error naming the file and the problem, every rank -----
+
+TEST(BadCheckpoint, NoSuchFile) {
+  const std::string path = scratch("no_such_checkpoint.h5");
+  expect_io_error([&] { read(path); }, {path, "no such file"});
+}
+
+TEST(BadCheckpoint, NotAnHdf5File) {
+  const std::string path = scratch("text.h5");
+  on_root([&] { std::ofstream(path) << "this is not an HDF5 file, just text\n"; });
+  expect_io_error([&] { read(path); }, {path, "not an HDF5 file"});
+}
+
+TEST(BadCheckpoint, TruncatedFile) {
+  const std::string path = scratch("truncated.h5");
+  write_good<2>(path);
+  on_root([&] { fs::resize_file(path, fs::file_size(path) / 2); });
+  expect_io_error([&] { read(path); }, {path, "truncated"});
+}
+
+TEST(BadCheckpoint, MissingAttribute) {
+  const std::string path = scratch("missing_dt.h5");
+  write_good<2>(path);
+  modify(path, [](io::File& f) { ASSERT_GE(H5Adelete(f.hid(), "dt"), 0); });
+  expect_io_error([&] { read(path); }, {path, "missing attribute 'dt'"});
+}
+
+TEST(BadCheckpoint, MissingFormatAttribute) {
+  const std::string path = scratch("no_format.h5");
+  write_good<2>(path);
+  modify(path, [](io::File& f) { ASSERT_GE(H5Adelete(f.hid(), "format"), 0); });
+  expect_io_error([&] { read(path); }, {path, "missing attribute 'format'", "not a splitsph checkpoint"});
+}
+
+TEST(BadCheckpoint, WrongFormat) {
+  const std::string path = scratch("snapshot_format.h5");
+  write_good<2>(path);
+  modify(path, [](io::File& f) { f.write_attribute("format", "splitsph-snapshot"); });
+  expect_io_error([&] { read(path); }, {path, "not a splitsph checkpoint", "'splitsph-snapshot'"});
+}
+
+TEST(BadCheckpoint, OtherFormatVersion) {
+  const std::string path = scratch("format_version_2.h5");
+  write_good<2>(path);
+  modify(path, [](io::File& f) {
+    f.write_attribute("format_version", io::kCheckpointFormatVersion + 1);
+    f.write_attribute("code_version", "7.0.0");
+  });
+  expect_io_error([&] { read(path); },
+                  {path, "format_version " + std::to_string(io::kCheckpointFormatVersion + 1), "7.0.0",
+                   "reads format_version " + std::to_string(io::kCheckpointFormatVersion)});
+}
+
+TEST(BadCheckpoint, AttributeOfWrongType) {
+  const std::string path = scratch("format_version_double.h5");
+  write_good<2>(path);
+  modify(path, [](io::File& f) { f.write_attribute("format_version", 1.0); });
+  expect_io_error([&] { read(path); }, {path, "'format_version'", "expected an integer"});
+}
+
+TEST(BadCheckpoint, OtherCase) {
+  const std::string path = scratch("other_case.h5");
+  write_good<2>(path);
+  expect_io_error([&] { read(path, "drop_splash"); }, {path, "case 'dam_break'", "case 'drop_splash'"});
+}
+
+TEST(BadCheckpoint, OtherDimension) {
+  const std::string path2 = scratch("dim2.h5"), path3 = scratch("dim3.h5");
+  write_good<2>(path2);
+  write_good<3>(path3);
+  expect_io_error([&] { read<2>(path3); }, {path3, "dimension 3", "this run is 2D"});
+  expect_io_error([&] { read<3>(path2); }, {path2, "dimension 2", "this run is 3D"});
+  // The attribute alone, over 2D datasets.
+  modify(path2, [](io::File& f) { f.write_attribute("dimension", 3); });
+  expect_io_error([&] { read<2>(path2); }, {path2, "dimension 3"});
+}
+
+TEST(BadCheckpoint, MissingGroup) {
+  const std::string path = scratch("no_particles.h5");
+  write_good<2>(path);
+  modify(path, [](io::File& f) { ASSERT_GE(H5Ldelete(f.hid(), "particles", H5P_DEFAULT), 0); });
+  expect_io_error([&] { read(path); }, {path, "missing group '/particles'"});
+}
+
+TEST(BadCheckpoint, MissingDataset) {
+  const std::string path = scratch("no_acceleration.h5");
+  write_good<2>(path);
+  modify(path, [](io::File& f) {
+    const io::Group g = f.open_group("particles");
+    ASSERT_GE(H5Ldelete(g.hid(), "acceleration", H5P_DEFAULT), 0);
+  });
+  expect_io_error([&] { read(path); }, {path, "missing dataset '/particles/acceleration'"});
+}
+
+TEST(BadCheckpoint, DatasetsDisagreeOnRows) {
+  const std::string path = scratch("rows.h5");
+  const std::uint64_t n = global_count<2>();
+  write_good<2>(path);
+  replace_dataset<double>(path, "mass", n + 1, 1);
+  expect_io_error([&] { read(path); },
+                  {path, "disagree on the particle count", "'/particles/mass' has " + std::to_string(n + 1)});
+}
+
+TEST(BadCheckpoint, WrongComponentCount) {
+  const std::string path = scratch("position3.h5");
+  const std::uint64_t n = global_count<2>();
+  write_good<2>(path);
+  replace_dataset<double>(path, "position", n, 3);
+  expect_io_error([&] { read(path); },
+                  {path, "'/particles/position' is float64 (" + std::to_string(n) + ", 3)",
+                   "expected float64 (N, 2)"});
+}
+
+TEST(BadCheckpoint, WrongElementType) {
+  const std::string path = scratch("density_uint64.h5");
+  const std::uint64_t n = global_count<2>();
+  write_good<2>(path);
+  replace_dataset<std::uint64_t>(path, "density", n, 1);
+  expect_io_error([&] { read(path); }, {path, "'/particles/density' is uint64", "expected float64 (N,)"});
+}
+
+TEST(BadCheckpoint, ParticlesAttributeDisagrees) {
+  const std::string path = scratch("particles_attr.h5");
+  const std::uint64_t n = global_count<2>();
+  write_good<2>(path);
+  modify(path, [&](io::File& f) { f.write_attribute("particles", n + 5); });
+  expect_io_error([&] { read(path); },
+                  {path, "attribute 'particles' = " + std::to_string(n + 5), std::to_string(n) + " rows"});
+}
+
+TEST(BadCheckpoint, ErrorIsTheSameOnEveryRank) {
+  const std::string path = scratch("same_everywhere.h5");
+  write_good<2>(path);
+  modify(path, [](io::File& f) { ASSERT_GE(H5Adelete(f.hid(), "rebalances"), 0); });
+  std::string what;
+  try {
+    read(path);
+  } catch (const io::Error& e) {
+    what = e.what();
+  }
+  EXPECT_EQ(comm().broadcast(what), what);
+  EXPECT_NE(what.find("missing attribute 'rebalances'"), std::string::npos) << what;
+}
+
+// --- fault injection -------------------------------------------------------------
+
+TEST(Checkpoint, InjectedDelayHoldsTheWriteBeforeTheRename) {
+  const std::string prev = scratch("delay/checkpoint_000001.h5"), path = scratch("delay/checkpoint_000002.h5");
+  write_good<2>(prev);
+  ASSERT_EQ(setenv(io::kCheckpointDelayVariable, "0.5", 1), 0);
+  // Rank 0 watches the folder while the write sleeps: the .tmp is there, the
+  // new name is not, the previous checkpoint is untouched.
+  std::atomic<bool> tmp_seen{false}, early_rename{false};
+  std::thread watcher;
+  if (comm().root())
+    watcher = std::thread([&] {
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+      while (std::chrono::steady_clock::now() < deadline) {
+        if (fs::exists(path + ".tmp")) {
+          tmp_seen = true;
+          early_rename = fs::exists(path) || !fs::exists(prev);
+          return;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    });
+  const auto t0 = std::chrono::steady_clock::now();
+  write_good<2>(path);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (watcher.joinable()) watcher.join();
+  ASSERT_EQ(unsetenv(io::kCheckpointDelayVariable), 0);
+  EXPECT_GE(seconds, 0.5);
+  if (comm().root()) {
+    EXPECT_TRUE(tmp_seen);
+    EXPECT_FALSE(early_rename);
+  }
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  EXPECT_EQ(io::latest_checkpoint(scratch("delay")), path);
+  expect_same_state(read(path), make_state());
+}
+
+TEST(Checkpoint, InvalidInjectedDelayIsAnError) {
+  for (const char* bad : {"abc", "-1", "1s", "inf"}) {
+    ASSERT_EQ(setenv(io::kCheckpointDelayVariable, bad, 1), 0);
+    expect_io_error([&] { write_good<2>(scratch("bad_delay.h5")); },
+                    {io::kCheckpointDelayVariable, std::string("'") + bad + "'"});
+  }
+  ASSERT_EQ(unsetenv(io::kCheckpointDelayVariable), 0);
+  EXPECT_FALSE(fs::exists(scratch("bad_delay.h5.tmp")));
+  EXPECT_FALSE(fs::exists(scratch("bad_delay.h5")));
+}
+
+// --- latest and prune ------------------------------------------------------------
+
+TEST(Checkpoint, Names) {
+  EXPECT_EQ(io::checkpoint_name(0), "checkpoint_000000.h5");
+  EXPECT_EQ(io::checkpoint_name(42), "checkpoint_000042.h5");
+  EXPECT_EQ(io::checkpoint_name(1234567), "checkpoint_1234567.h5");
+}
+
+TEST(Checkpoint, LatestSkipsTmpAndIncompleteFiles) {
+  const std::string dir = scratch("latest");
+  const auto at = [&](const std::string& name) { return dir + "/" + name; };
+  EXPECT_EQ(io::latest_checkpoint(dir), "");  // no folder yet
+  write_good<2>(at("checkpoint_000001.h5"));
+  write_good<2>(at("checkpoint_9.h5"));
+  write_good<2>(at("checkpoint_000010.h5"));
+  io::write_snapshot(comm(), at("checkpoint_000014.h5"), make_set<2>(), 0.0, 0);  // HDF5, no format
+  on_root([&] {
+    fs::copy_file(at("checkpoint_000010.h5"), at("checkpoint_000011.h5.tmp"));  // complete, but a .tmp
+    std::ofstream(at("checkpoint_000012.h5")) << "garbage\n";
+    fs::copy_file(at("checkpoint_000010.h5"), at("checkpoint_000013.h5"));
+    fs::resize_file(at("checkpoint_000013.h5"), fs::file_size(at("checkpoint_000013.h5")) / 2);
+    fs::copy_file(at("checkpoint_000010.h5"), at("checkpoint_abc.h5"));
+    fs::copy_file(at("checkpoint_000010.h5"), at("checkpoint_000020.h5.bak"));
+    fs::copy_file(at("checkpoint_000010.h5"), at("checkpoint_.h5"));
+    fs::create_directory(at("checkpoint_000030.h5"));
+  });
+  EXPECT_EQ(io::latest_checkpoint(dir), at("checkpoint_000010.h5"));  // on every rank
+  const std::string empty = scratch("latest_empty");
+  on_root([&] { fs::create_directory(empty); });
+  EXPECT_EQ(io::latest_checkpoint(empty), "");
+}
+
+TEST(Checkpoint, PruneKeepsTheNewestComplete) {
+  const std::string dir = scratch("prune");
+  const auto at = [&](int k) { return dir + "/" + io::checkpoint_name(static_cast<std::uint64_t>(k)); };
+  for (int k = 1; k <= 5; ++k) write_good<2>(at(k));
+  on_root([&] {
+    fs::copy_file(at(5), at(6) + ".tmp");
+    std::ofstream(at(7)) << "damaged\n";
+    fs::copy_file(at(5), dir + "/notes.h5");
+  });
+  on_root([&] { io::prune_checkpoints(dir, 0); });  // keep <= 0: nothing goes
+  for (int k = 1; k <= 5; ++k) EXPECT_TRUE(fs::exists(at(k))) << k;
+  on_root([&] { io::prune_checkpoints(dir, 2); });
+  for (int k = 1; k <= 3; ++k) EXPECT_FALSE(fs::exists(at(k))) << k;
+  for (int k = 4; k <= 5; ++k) EXPECT_TRUE(fs::exists(at(k))) << k;
+  EXPECT_TRUE(fs::exists(at(7)));  // damaged but newer than the kept ones: left for a person
+  EXPECT_TRUE(fs::exists(at(6) + ".tmp"));
+  EXPECT_TRUE(fs::exists(dir + "/notes.h5"));
+  EXPECT_EQ(io::latest_checkpoint(dir), at(5));
+  on_root([&] { io::prune_checkpoints(dir, 1); });
+  EXPECT_FALSE(fs::exists(at(4)));
+  EXPECT_TRUE(fs::exists(at(5)));
+  on_root([&] { io::prune_checkpoints(dir, 10); });  // more than there are
+  EXPECT_TRUE(fs::exists(at(5)));
+}
+
+}  // namespace
