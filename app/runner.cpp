@@ -224,6 +224,8 @@ void Runner::refine_wave() {
   // The state is synchronised here (after the closing kick): the CSPM
   // densities of the daughters are interpolated from the configuration at
   // t^{n+1}, over halo copies refreshed for it and the wall ghosts.
+  std::uint64_t counts[2] = {0, 0};
+  {
   ScopedTimer t(times_.refine);
   const auto parents = refine::select_candidates<Dim>(ps_, refine_);
   if (decomp_->sum(static_cast<std::uint64_t>(parents.size())) == 0) return;
@@ -234,13 +236,18 @@ void Runner::refine_wave() {
   cells_.build(ps_.x, ps_.id, ps_.size(), decomp_->origin(), decomp_->cell_size());
   const auto st = refine::split<Dim>(ps_, cells_, parents, refine_, walls_, eos_);  // drops the copies
   Integrator<Dim>::wrap_periodic(ps_, walls_);
-  std::uint64_t counts[2] = {st.split, st.refused_wall};
+  counts[0] = st.split;
+  counts[1] = st.refused_wall;
   decomp_->sum(std::span<std::uint64_t>(counts, 2));
   particles_split_ += counts[0];
   refused_wall_ += counts[1];
+  }
   if (counts[0] > 0) {
-    decomp_->migrate(ps_);  // daughters placed across a border
-    rebalance(false);       // the wave changed the load
+    {
+      ScopedTimer t(times_.migration);
+      decomp_->migrate(ps_);  // daughters placed across a border
+    }
+    rebalance(false);  // the wave changed the load
   }
 }
 
@@ -461,7 +468,8 @@ void Runner::write_checkpoint() {
 void Runner::restore(const std::string& checkpoint) {
   std::string path = checkpoint;
   if (path == "latest") {
-    path = io::latest_checkpoint(out_ + "/checkpoints");
+    // Rank 0 looks, every rank uses its answer.
+    path = comm_.broadcast(comm_.root() ? io::latest_checkpoint(out_ + "/checkpoints") : std::string());
     if (path.empty()) throw ConfigError(out_ + "/checkpoints: --restart latest: no complete checkpoint there");
   }
   ps_.drop_copies();

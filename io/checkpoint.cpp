@@ -401,9 +401,13 @@ void prune_checkpoints(const std::string& dir, int keep) {
   for (; i < all.size() && kept < keep; ++i)
     if (is_complete_checkpoint(all[i].second)) ++kept;
   for (; i < all.size(); ++i) {
+    // A warning, not a throw: this runs on rank 0 alone in the middle of a
+    // run, and an old checkpoint that stays is no reason to stop it.
     std::error_code ec;
     fs::remove(all[i].second, ec);
-    if (ec) throw Error("sph::io: prune_checkpoints: cannot remove '" + all[i].second + "': " + ec.message());
+    if (ec)
+      std::fprintf(stderr, "splitsph: warning: prune_checkpoints: cannot remove '%s': %s\n",
+                   all[i].second.c_str(), ec.message().c_str());
   }
 }
 

@@ -96,7 +96,8 @@ std::string latest_checkpoint(const std::string& dir);
 /// Removes all but the newest `keep` complete checkpoints in `dir` (rank 0
 /// only): every checkpoint_<digits>.h5 numbered below the oldest one kept
 /// goes; damaged files newer than that and *.tmp stay. keep <= 0 removes
-/// nothing. Throws io::Error if a removal fails.
+/// nothing. A removal that fails is a warning on stderr, never a throw (it
+/// runs on rank 0 alone, mid-run).
 void prune_checkpoints(const std::string& dir, int keep);
 
 }  // namespace sph::io

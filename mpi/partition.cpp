@@ -33,9 +33,12 @@ std::optional<std::vector<int>> partition_blocks(const BlockGrid& grid, const st
     if (why) *why = "fewer blocks than ranks";
     return std::nullopt;
   }
-  // Integer weights: scale so that the largest block weighs ~1e6.
+  // Integer weights: the largest block weighs up to ~1e6, and the total (a
+  // 32-bit idx_t in Debian's METIS) stays below ~1e9 with the +1 per block.
   const double cmax = *std::max_element(cost.begin(), cost.end());
-  const double scale = cmax > 0 ? 1e6 / cmax : 1.0;
+  const double total = std::accumulate(cost.begin(), cost.end(), 0.0);
+  double scale = cmax > 0 ? 1e6 / cmax : 1.0;
+  if (total > 0) scale = std::min(scale, 1e9 / total);
   std::vector<idx_t> vwgt(static_cast<std::size_t>(n));
   for (std::int64_t k = 0; k < n; ++k)
     vwgt[static_cast<std::size_t>(k)] = static_cast<idx_t>(std::llround(cost[static_cast<std::size_t>(k)] * scale)) + 1;

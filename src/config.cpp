@@ -334,6 +334,8 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
       const std::string shape = s.choice("shape", std::nullopt, {"rectangle", "circle"});
       b.dx = s.number("dx", c.dx, positive, "> 0");
       b.velocity = s.vector("velocity", D, std::vector<double>(D, 0.0));
+      b.split = static_cast<int>(s.integer("split", 0, [](std::int64_t v) { return v >= 0 && v <= 4; }, "0 .. 4"));
+      b.level = static_cast<int>(s.integer("level", 0, [](std::int64_t v) { return v >= 0 && v <= 7; }, "0 .. 7"));
       if (shape == "rectangle") {
         b.shape = BlockSpec::Shape::Rectangle;
         b.lower = s.vector("lower", D, std::nullopt);

@@ -13,7 +13,7 @@ TaitEos make_eos(const CaseConfig& c) {
 
 double max_smoothing_length(const CaseConfig& c) {
   double h = 0;
-  for (const auto& b : c.blocks) h = std::max(h, c.h_over_dx * b.dx);
+  for (const auto& b : c.blocks) h = std::max(h, c.h_over_dx * b.dx / std::ldexp(1.0, b.split));
   return h;
 }
 
@@ -33,6 +33,26 @@ void enumerate_scene(const CaseConfig& c, const TaitEos& eos,
   for (int d = 0; d < Dim; ++d) g[d] = c.gravity[static_cast<std::size_t>(d)];
   std::uint64_t next_id = 0;
   for (const auto& b : c.blocks) {
+    // A particle of the lattice, statically split b.split times: four
+    // quarters at +-d/4 per axis (the lattice of half the spacing), m/4, h/2.
+    const std::function<void(const SceneParticle<Dim>&, double, int)> emit = [&](const SceneParticle<Dim>& p,
+                                                                                double d, int splits) {
+      if (splits == 0) {
+        SceneParticle<Dim> q = p;
+        q.id = next_id++;
+        q.level = b.level;
+        f(q);
+        return;
+      }
+      for (int k = 0; k < (1 << Dim); ++k) {
+        SceneParticle<Dim> q = p;
+        for (int a = 0; a < Dim; ++a) q.x[a] += ((k >> (Dim - 1 - a)) & 1 ? 0.25 : -0.25) * d;
+        q.m = 0.25 * p.m;
+        if constexpr (Dim == 3) q.m = 0.125 * p.m;
+        q.h = 0.5 * p.h;
+        emit(q, 0.5 * d, splits - 1);
+      }
+    };
     V vel;
     for (int d = 0; d < Dim; ++d) vel[d] = b.velocity[static_cast<std::size_t>(d)];
     const double h = c.h_over_dx * b.dx;
@@ -65,7 +85,7 @@ void enumerate_scene(const CaseConfig& c, const TaitEos& eos,
           }
         }
         const double rho = eos.density(p);
-        f(SceneParticle<Dim>{next_id++, x, vel, c.rho0 * dV, rho, h});
+        emit(SceneParticle<Dim>{0, x, vel, c.rho0 * dV, rho, h, 0}, b.dx, b.split);
       }
     } else {
       V ctr;
@@ -102,7 +122,7 @@ void enumerate_scene(const CaseConfig& c, const TaitEos& eos,
       if constexpr (Dim == 3) area *= 4.0 / 3.0 * b.radius;
       const double m = b.layout == BlockSpec::Layout::Rings ? c.rho0 * area / static_cast<double>(pts.size())
                                                             : c.rho0 * dV;
-      for (const V& x : pts) f(SceneParticle<Dim>{next_id++, x, vel, m, c.rho0, h});
+      for (const V& x : pts) emit(SceneParticle<Dim>{0, x, vel, m, c.rho0, h, 0}, b.dx, b.split);
     }
   }
 }
@@ -124,7 +144,7 @@ void build_scene(const CaseConfig& c, const TaitEos& eos, ParticleSet<Dim>& ps,
     ps.p[k] = eos.pressure(s.rho);
     ps.m[k] = s.m;
     ps.h[k] = s.h;
-    ps.level[k] = 0;
+    ps.level[k] = static_cast<std::uint8_t>(s.level);
     ps.kind[k] = static_cast<std::uint8_t>(Kind::Fluid);
     ps.a[k] = Vec<Dim>::Zero();
     ps.drho[k] = 0;

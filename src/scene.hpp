@@ -17,6 +17,7 @@ struct SceneParticle {
   std::uint64_t id;
   Vec<Dim> x, v;
   double m, rho, h;
+  int level = 0;
 };
 
 /// Calls f(p) for every particle of the case, in id order. Deterministic and

@@ -264,8 +264,10 @@ void modify(const std::string& path, const std::function<void(io::File&)>& f) {
   file.close();
 }
 
-/// Rank 0 only, then everyone waits.
+/// Rank 0 only, between barriers (the other ranks have finished looking at
+/// the files before, and see the change after).
 void on_root(const std::function<void()>& f) {
+  comm().barrier();
   if (comm().root()) f();
   comm().barrier();
 }

@@ -1,0 +1,48 @@
+# Bit-for-bit restart across rank counts, with dynamic refinement active on
+# both sides of the restart (the dam break splits about 30 particles in its
+# first 1000 steps and about 140 more in the next 1000, with rebalances).
+# include()d from tests/CMakeLists.txt, after SPLITSPH_MPIEXEC_ENV is set:
+#
+#   restart_reference            1 rank, 2000 steps, never stopped
+#   restart_first_A_B            A ranks, steps 0 to 1000 (checkpoint_000000.h5 at the end)
+#   restart_continue_A_B         B ranks, --restart that checkpoint, to step 2000 (checkpoint_000001.h5)
+#   restart_identical_A_B        compare_snapshots.py --no-attrs: the two final checkpoints are equal
+#
+# for A_B in 1_1, 2_2, 2_3 and 4_1. Ctest fixtures order them (ctest -j runs
+# them in parallel, within PROCESSORS). The continuation names its checkpoint
+# file rather than "latest", so that a second ctest run, which rewrites the
+# same folders, cannot restart from a previous run's final checkpoint.
+set(SPLITSPH_RESTART_DIR ${CMAKE_CURRENT_BINARY_DIR}/restart)
+set(SPLITSPH_RESTART_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set refinement.mode=dynamic
+    --set output.snapshot_every=0 --set output.diagnostics_every=50)
+
+add_test(NAME restart_reference
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 1 --oversubscribe $<TARGET_FILE:splitsph>
+                 ${SPLITSPH_RESTART_ARGS} --set time.max_steps=2000 --out ${SPLITSPH_RESTART_DIR}/reference)
+set_tests_properties(restart_reference PROPERTIES PROCESSORS 1 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                     FIXTURES_SETUP restart_reference LABELS "mpi;restart")
+
+foreach(pair 1_1 2_2 2_3 4_1)
+  string(REPLACE "_" ";" np "${pair}")
+  list(GET np 0 np_a)
+  list(GET np 1 np_b)
+  set(dir ${SPLITSPH_RESTART_DIR}/np${pair})
+  add_test(NAME restart_first_${pair}
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np_a} --oversubscribe $<TARGET_FILE:splitsph>
+                   ${SPLITSPH_RESTART_ARGS} --set time.max_steps=1000 --out ${dir})
+  set_tests_properties(restart_first_${pair} PROPERTIES PROCESSORS ${np_a} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                       FIXTURES_SETUP restart_first_${pair} LABELS "mpi;restart")
+  add_test(NAME restart_continue_${pair}
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np_b} --oversubscribe $<TARGET_FILE:splitsph>
+                   ${SPLITSPH_RESTART_ARGS} --set time.max_steps=2000 --out ${dir}
+                   --restart ${dir}/checkpoints/checkpoint_000000.h5)
+  set_tests_properties(restart_continue_${pair} PROPERTIES PROCESSORS ${np_b} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                       FIXTURES_REQUIRED restart_first_${pair} FIXTURES_SETUP restart_continue_${pair}
+                       LABELS "mpi;restart")
+  add_test(NAME restart_identical_${pair}
+           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py --no-attrs
+                   ${SPLITSPH_RESTART_DIR}/reference/checkpoints/checkpoint_000000.h5
+                   ${dir}/checkpoints/checkpoint_000001.h5)
+  set_tests_properties(restart_identical_${pair} PROPERTIES
+                       FIXTURES_REQUIRED "restart_reference;restart_continue_${pair}" LABELS restart)
+endforeach()
