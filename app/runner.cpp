@@ -211,6 +211,12 @@ void Runner::step() {
   dt_ = dt_next_;
   ++step_;
   particle_steps_ += static_cast<double>(global_particles_);
+  // A wave's rebalance waits for this step's evaluation: the daughters'
+  // measured cost (their interactions) is known only now.
+  if (rebalance_pending_) {
+    rebalance_pending_ = false;
+    rebalance(false);
+  }
   if (refining_ && step_ % static_cast<std::uint64_t>(cfg_.refinement.every) == 0) refine_wave();
   global_particles_ = decomp_->sum(static_cast<std::uint64_t>(ps_.n_owned));
 
@@ -247,7 +253,7 @@ void Runner::refine_wave() {
       ScopedTimer t(times_.migration);
       decomp_->migrate(ps_);  // daughters placed across a border
     }
-    rebalance(false);  // the wave changed the load
+    rebalance_pending_ = true;  // the wave changed the load: rebalance after the next evaluation
   }
 }
 
@@ -308,8 +314,12 @@ double Runner::water_height(double xp) const {
   // water surface; the lattice itself has gaps of one spacing).
   std::vector<double> ys;
   const int up = Dim - 1;
+  // The spacing of a particle's lattice before refinement: a daughter's h is
+  // alpha^level times its ancestor's, its neighbours are as far apart as
+  // the ancestor's lattice wherever the refinement has not filled it in.
+  const double alpha = cfg_.refinement.alpha;
   for (std::size_t i = 0; i < ps_.n_owned; ++i) {
-    const double d = ps_.h[i] / cfg_.h_over_dx;
+    const double d = ps_.h[i] / cfg_.h_over_dx / std::pow(alpha, ps_.level[i]);
     if (std::abs(ps_.x[i][0] - xp) < d) {
       ys.push_back(ps_.x[i][up]);
       ys.push_back(d);

@@ -114,6 +114,7 @@ class Runner {
   std::uint64_t snapshot_index_ = 0;
   double imbalance_ = 1;
   bool refining_ = false;
+  bool rebalance_pending_ = false;
   refine::Params refine_;
   std::uint64_t particles_split_ = 0, refused_wall_ = 0, waves_ = 0;
   std::uint64_t rebalances_ = 0, particles_moved_ = 0;

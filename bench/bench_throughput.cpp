@@ -45,6 +45,17 @@ int main(int argc, char** argv) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double rate = r.particle_steps() / wall / comm.size();
     if (comm.root()) std::printf("wall %.4f s for %d steps on %d rank(s)\n", wall, steps, comm.size());
+    {
+      const auto pairs = comm.allgather(r.times().pairs);
+      const auto owned = comm.allgather(static_cast<std::uint64_t>(r.particles().n_owned));
+      if (comm.root() && comm.size() > 1) {
+        std::printf("per rank: pair-loop seconds / particles:");
+        for (int k = 0; k < comm.size(); ++k)
+          std::printf("  %.3f / %llu", pairs[static_cast<std::size_t>(k)],
+                      static_cast<unsigned long long>(owned[static_cast<std::size_t>(k)]));
+        std::printf("\n");
+      }
+    }
     rates.push_back(rate);
     const auto& t = r.times();
     const double total = t.neighbour + t.pairs + t.integration + t.halo + t.migration + t.output + t.probes +

@@ -84,6 +84,14 @@ blocks:
     layout: rings
     velocity: [0, -2]       # list[D] m/s, default all 0.
     dx: 0.833334            # number m, > 0, default resolution.dx.
+    # integer, default 0, 0 .. 4. Static splits of every particle of the block:
+    # each split replaces a particle by four at +-d/4 per axis (the lattice of
+    # half the spacing), m/4, h/2; the paper's fully refined drop (19 -> 76).
+    split: 0
+    # integer, default 0, 0 .. 7. Refinement level recorded on the block's
+    # particles (the paper's dynamic drop splash starts its 76-particle drop
+    # at level 1, so that max_level 1 does not split it again).
+    level: 0
 
 # Weakly compressible fluid, Tait equation of state (METHOD.md):
 #   p = B ((rho/rho0)^gamma - 1),  B = c0^2 rho0 / gamma.

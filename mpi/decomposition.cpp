@@ -260,17 +260,21 @@ void BlockDecomposition<Dim>::refresh_halo(ParticleSet<Dim>& ps, unsigned uses) 
 template <int Dim>
 std::vector<double> BlockDecomposition<Dim>::block_cost(const ParticleSet<Dim>& ps) const {
   std::vector<double> cost(static_cast<std::size_t>(grid_.count()), 0.0);
-  for (std::size_t i = 0; i < ps.n_owned; ++i) cost[static_cast<std::size_t>(block_of(ps.x[i]))] += 1.0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) cost[static_cast<std::size_t>(block_of(ps.x[i]))] += particle_cost(ps, i);
   comm_.sum(std::span<double>(cost));
   return cost;
 }
 
 template <int Dim>
 double BlockDecomposition<Dim>::imbalance(const ParticleSet<Dim>& ps) const {
-  const auto all = comm_.allgather(static_cast<std::uint64_t>(ps.n_owned));
-  const double total = static_cast<double>(std::accumulate(all.begin(), all.end(), std::uint64_t{0}));
+  // Cost = measured work (1 + pair interactions per particle, integer-valued,
+  // so the sums are exact), 1 per particle before the first evaluation.
+  double mine = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) mine += particle_cost(ps, i);
+  const auto all = comm_.allgather(mine);
+  const double total = std::accumulate(all.begin(), all.end(), 0.0);
   if (!(total > 0)) return 1.0;
-  return static_cast<double>(*std::max_element(all.begin(), all.end())) / (total / size());
+  return *std::max_element(all.begin(), all.end()) / (total / size());
 }
 
 template <int Dim>

@@ -56,7 +56,8 @@ class BlockDecomposition final : public Decomposition<Dim> {
   /// Neighbour-cell side per axis (blocks are block_cells cells).
   V cell_size() const { return block_size_ / static_cast<double>(geom_.block_cells); }
   V origin() const { return geom_.lower; }
-  /// Per-block cost (owned particles), summed over ranks.
+  /// Per-block cost (measured work of the owned particles, see
+  /// particle_cost), summed over ranks.
   std::vector<double> block_cost(const ParticleSet<Dim>& ps) const;
   /// Replaces METIS by a failing stub (tests of the fallback).
   void inject_partition_failure(bool on) { fail_partition_ = on; }

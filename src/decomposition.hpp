@@ -61,7 +61,7 @@ class Decomposition {
   /// Refreshes the values of the existing halo copies through the last plan.
   virtual void refresh_halo(ParticleSet<Dim>& ps, unsigned uses) = 0;
 
-  /// Max/mean of the owned-particle cost over ranks.
+  /// Max/mean over ranks of the owned particles' cost (measured work).
   virtual double imbalance(const ParticleSet<Dim>& ps) const = 0;
   /// Repartitions when imbalance > trigger (or `force`), migrating particles.
   virtual RebalanceStats rebalance(ParticleSet<Dim>& ps, double trigger, bool force) = 0;

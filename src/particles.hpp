@@ -38,6 +38,13 @@ struct FieldInfo {
   int components;         ///< 1 or Dim
 };
 
+/// The load-balancing weight of particle i: its measured cost, or 1 before
+/// its first evaluation (a scene, a restart).
+template <class PS>
+double particle_cost(const PS& ps, std::size_t i) {
+  return ps.cost[i] > 0 ? ps.cost[i] : 1.0;
+}
+
 /// Particle kinds (the `kind` field).
 enum class Kind : std::uint8_t { Fluid = 0, WallGhost = 1 };
 
@@ -61,6 +68,7 @@ struct ParticleSet {
   std::vector<V> vh;               ///< half-step velocity inside a step
   std::vector<double> rhoh;        ///< half-step density inside a step
   std::vector<V> vvisc;            ///< wall ghosts: velocity seen by the viscous terms
+  std::vector<double> cost;        ///< measured work: 1 + interactions at the last evaluation
 
   std::size_t n_owned = 0;
   std::size_t n_halo = 0;
@@ -88,6 +96,7 @@ struct ParticleSet {
         Field<V>{{"half_step_velocity", kMigrate, Dim}, &ParticleSet::vh},
         Field<double>{{"half_step_density", kMigrate, 1}, &ParticleSet::rhoh},
         Field<V>{{"viscous_velocity", 0, Dim}, &ParticleSet::vvisc},
+        Field<double>{{"cost", kMigrate, 1}, &ParticleSet::cost},
     };
   }
 

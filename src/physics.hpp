@@ -109,7 +109,9 @@ class PairLoop {
       const double hi = h_[k], rhoi = rho_[k], pri = pr_[k], ci = c_[k];
       V acc = V::Zero();
       double drho = 0.0, mu_max = 0.0;
+      std::uint32_t candidates = 0;
       cells_->for_each_stencil_cell(cells_->coord(orig_[k]), [&](std::uint32_t b, std::uint32_t e) {
+        candidates += e - b;
         for (std::uint32_t j = b; j < e; ++j) {
           if (j == static_cast<std::uint32_t>(k)) continue;
           const V dx = xi - x_[j];
@@ -141,6 +143,10 @@ class PairLoop {
       const std::uint32_t i = orig_[k];
       ps.a[i] = acc;
       ps.drho[i] = drho;
+      // Work model for load balancing: the neighbour candidates tested, what
+      // the loop's time follows (measured against pairs evaluated and mixes
+      // of both on a refined dam break: the closest per-rank balance).
+      ps.cost[i] = 1.0 + candidates;
       dt_cv = std::min(dt_cv, hi / (ci + mu_max));
       const double an = acc.norm();
       if (an > 0) dt_force = std::min(dt_force, std::sqrt(hi / an));

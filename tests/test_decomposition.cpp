@@ -139,6 +139,16 @@ T expected(std::uint64_t id, int field, int salt) {
   }
 }
 
+/// The id-derived value of a field. The load-balancing cost is a small
+/// positive integer (1 .. 5), so that rebalancing weighs particles as the
+/// solver's measured cost does, and it still travels with its particle.
+template <class T>
+T field_value(const FieldInfo& info, std::uint64_t id, int field, int salt) {
+  if constexpr (std::is_same_v<T, double>)
+    if (info.name == "cost") return 1.0 + static_cast<double>(id % 5);
+  return expected<T>(id, field, salt);
+}
+
 /// Sets every field of entry i from `id`, the position to x.
 void set_fields(ParticleSet<2>& ps, std::size_t i, std::uint64_t id, const V& x, int salt) {
   int field = 0;
@@ -146,7 +156,7 @@ void set_fields(ParticleSet<2>& ps, std::size_t i, std::uint64_t id, const V& x,
     if (info.name == "position")
       ps.x[i] = x;
     else
-      f[i] = expected<T>(id, field, salt);  // the id field: expected<uint64_t> is the id
+      f[i] = field_value<T>(info, id, field, salt);  // the id field: expected<uint64_t> is the id
     ++field;
   });
 }
@@ -160,7 +170,7 @@ int bad_fields(const ParticleSet<2>& ps, std::size_t k, unsigned mask, int salt,
       if (info.name == "position")
         bad += ps.x[k] == x_want ? 0 : 1;
       else if (info.name != "id")
-        bad += f[k] == expected<T>(ps.id[k], field, salt) ? 0 : 1;
+        bad += f[k] == field_value<T>(info, ps.id[k], field, salt) ? 0 : 1;
     }
     ++field;
   });
@@ -410,7 +420,7 @@ void expect_rebalanced(const sph::mpi::Comm& comm, Decomp& d, ParticleSet<2>& ps
                        const std::vector<int>& old_map, const sph::RebalanceStats& st,
                        const std::string& what) {
   const auto cost = d.block_cost(ps);
-  const double mean = static_cast<double>(kN) / comm.size();
+  const double mean = std::accumulate(cost.begin(), cost.end(), 0.0) / comm.size();
   const double bound = 1 + *std::max_element(cost.begin(), cost.end()) / mean;
   report(comm, "rebalance " + what + ": imbalance " + std::to_string(st.imbalance_before) + " -> " +
                    std::to_string(st.imbalance_after) +
@@ -424,10 +434,11 @@ void expect_rebalanced(const sph::mpi::Comm& comm, Decomp& d, ParticleSet<2>& ps
   EXPECT_TRUE(st.attempted);
   EXPECT_TRUE(st.changed);
   EXPECT_GT(st.imbalance_before, 1.5) << what << ": the scene is not skewed";
-  // Max/mean particles per rank. Block granularity: the fullest block holds
-  // 32 of the 3200 particles, 1% P of a rank's mean share, so a greedy fill
-  // reaches 1 + max block / mean <= 1.04 at np 4: the trigger is reachable,
-  // and is the bound asserted (measured 1.003..1.011 on np 2..4).
+  // Max/mean cost per rank (the cost is 1..5 per particle, as the solver's
+  // measured cost varies). Block granularity: the fullest block holds ~1% of
+  // the total cost, ~1% P of a rank's mean share, so a greedy fill reaches
+  // 1 + max block / mean <= 1.05 at np 4: the trigger is reachable, and is
+  // the bound asserted.
   EXPECT_LT(bound, kTrigger) << what << ": blocks too coarse for the trigger";
   EXPECT_LT(st.imbalance_after, kTrigger) << what;
   EXPECT_EQ(st.imbalance_after, d.imbalance(ps));
