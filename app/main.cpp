@@ -2,12 +2,11 @@
 //   splitsph run CASE.yaml [--out DIR] [--set key.path=value ...] [--threads N]
 //   splitsph kernel-error [--h-over-dx X] [--step S] [--out DIR]
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 
-#include "src/app/kernel_error_cmd.hpp"
 #include "app/runner.hpp"
 #include "mpi/comm.hpp"
+#include "src/app/kernel_error_cmd.hpp"
 #include "src/version.hpp"
 
 int main(int argc, char** argv) {
@@ -26,12 +25,15 @@ int main(int argc, char** argv) {
     cmd_run->add_option("--set", run.overrides, "override a case key: key.path=value (repeatable)");
     cmd_run->add_option("--threads", run.threads, "OpenMP threads per rank")->check(CLI::PositiveNumber);
     cmd_run->add_flag("--quiet", run.quiet, "no progress output");
-    cmd_run->add_option("--restart", run.restart,
-                        "continue from a checkpoint file, or 'latest' (newest complete one in the output folder)");
+    cmd_run->add_option(
+        "--restart", run.restart,
+        "continue from a checkpoint file, or 'latest' (newest complete one in the output folder)");
 
     sph::KernelErrorOptions ke;
-    auto* cmd_ke = app.add_subcommand("kernel-error", "kernel-gradient error map E(epsilon, alpha) (paper Fig. 1)");
-    cmd_ke->add_option("--h-over-dx", ke.h_over_dx, "h0 / d_ref of the parent particle")->capture_default_str();
+    auto* cmd_ke =
+        app.add_subcommand("kernel-error", "kernel-gradient error map E(epsilon, alpha) (paper Fig. 1)");
+    cmd_ke->add_option("--h-over-dx", ke.h_over_dx, "h0 / d_ref of the parent particle")
+        ->capture_default_str();
     cmd_ke->add_option("--step", ke.step, "grid step in epsilon and alpha")->capture_default_str();
     cmd_ke->add_option("--out", ke.out_dir, "output folder")->capture_default_str();
     bool no_png = false;

@@ -3,9 +3,9 @@
 #include <omp.h>
 #include <sys/resource.h>
 
-#include <csignal>
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -24,7 +24,9 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 /// Set by SIGTERM / SIGUSR1 (what schedulers send before the wall-time
 /// limit): the run checkpoints at the end of the current step and stops.
@@ -128,16 +130,17 @@ void Runner::open_outputs(bool append) {
     if (comm_.root()) {
       fs::create_directories(out_);
       fs::create_directories(out_ + "/probes");
-      std::ofstream(out_ + "/parameters.yaml") << "# splitsph " << version() << ": resolved parameters of "
-                                                << cfg_.file << "\n"
-                                                << YAML::Dump(cfg_.resolved) << "\n";
+      std::ofstream(out_ + "/parameters.yaml")
+          << "# splitsph " << version() << ": resolved parameters of " << cfg_.file << "\n"
+          << YAML::Dump(cfg_.resolved) << "\n";
     }
     const bool root = comm_.root();
     io_->diagnostics = std::make_unique<io::CsvWriter>(
         comm_, out_ + "/diagnostics.csv",
-        std::vector<std::string>{"step", "time", "dt", "particles", "mass", "kinetic_energy", "potential_energy",
-                                 "momentum_x", "momentum_y", "angular_momentum", "max_speed", "imbalance",
-                                 "wall_crossings", "particles_split", "rebalances", "particles_moved"},
+        std::vector<std::string>{"step", "time", "dt", "particles", "mass", "kinetic_energy",
+                                 "potential_energy", "momentum_x", "momentum_y", "angular_momentum",
+                                 "max_speed", "imbalance", "wall_crossings", "particles_split", "rebalances",
+                                 "particles_moved"},
         mode);
     if (cfg_.output.surge_front)
       io_->surge = std::make_unique<io::CsvWriter>(
@@ -150,7 +153,8 @@ void Runner::open_outputs(bool append) {
         s << "H_at_x=" << x;
         cols.push_back(s.str());
       }
-      io_->height = std::make_unique<io::CsvWriter>(comm_, out_ + "/probes/water_height.csv", cols, mode, 100);
+      io_->height =
+          std::make_unique<io::CsvWriter>(comm_, out_ + "/probes/water_height.csv", cols, mode, 100);
     }
     if (cfg_.output.snapshot_every > 0 && root)
       io_->xdmf = std::make_unique<io::XdmfWriter>(out_ + "/snapshots.xdmf");
@@ -199,7 +203,7 @@ void Runner::step() {
     rebalance(false);
   {
     ScopedTimer t(times_.integration);
-    Integrator<Dim>::predict(ps_, dt, eos_);  // evaluation state v*, rho*, p*
+    Integrator<Dim>::kick(ps_, dt, eos_);  // evaluation state v*, rho*, p*
   }
   evaluate();  // halo exchange, wall ghosts, cell list, pair loop, global dt
   ps_.drop_copies();
@@ -232,21 +236,21 @@ void Runner::refine_wave() {
   // t^{n+1}, over halo copies refreshed for it and the wall ghosts.
   std::uint64_t counts[2] = {0, 0};
   {
-  ScopedTimer t(times_.refine);
-  const auto parents = refine::select_candidates<Dim>(ps_, refine_);
-  if (decomp_->sum(static_cast<std::uint64_t>(parents.size())) == 0) return;
-  ++waves_;
-  decomp_->exchange_halo(ps_, range_ + refine::halo_margin(refine_), kEval | kRefine);
-  for (std::size_t k = ps_.n_owned; k < ps_.n_local(); ++k) ps_.p[k] = eos_.pressure(ps_.rho[k]);
-  add_wall_ghosts(ps_, walls_, range_, eos_, g_);
-  cells_.build(ps_.x, ps_.id, ps_.size(), decomp_->origin(), decomp_->cell_size());
-  const auto st = refine::split<Dim>(ps_, cells_, parents, refine_, walls_, eos_);  // drops the copies
-  Integrator<Dim>::wrap_periodic(ps_, walls_);
-  counts[0] = st.split;
-  counts[1] = st.refused_wall;
-  decomp_->sum(std::span<std::uint64_t>(counts, 2));
-  particles_split_ += counts[0];
-  refused_wall_ += counts[1];
+    ScopedTimer t(times_.refine);
+    const auto parents = refine::select_candidates<Dim>(ps_, refine_);
+    if (decomp_->sum(static_cast<std::uint64_t>(parents.size())) == 0) return;
+    ++waves_;
+    decomp_->exchange_halo(ps_, range_ + refine::halo_margin(refine_), kEval | kRefine);
+    for (std::size_t k = ps_.n_owned; k < ps_.n_local(); ++k) ps_.p[k] = eos_.pressure(ps_.rho[k]);
+    add_wall_ghosts(ps_, walls_, range_, eos_, g_);
+    cells_.build(ps_.x, ps_.id, ps_.size(), decomp_->origin(), decomp_->cell_size());
+    const auto st = refine::split<Dim>(ps_, cells_, parents, refine_, walls_, eos_);  // drops the copies
+    Integrator<Dim>::wrap_periodic(ps_, walls_);
+    counts[0] = st.split;
+    counts[1] = st.refused_wall;
+    decomp_->sum(std::span<std::uint64_t>(counts, 2));
+    particles_split_ += counts[0];
+    refused_wall_ += counts[1];
   }
   if (counts[0] > 0) {
     {
@@ -293,9 +297,22 @@ void Runner::write_diagnostics() {
   decomp_->sum(std::span<double>(s, 7));
   vmax = decomp_->max(vmax);
   if (!io_->diagnostics) return;
-  const double row[] = {static_cast<double>(step_), time_, dt_, static_cast<double>(global_particles_), s[0], s[1],
-                        s[2], s[3], s[4], s[5], vmax, imbalance_, s[6], static_cast<double>(particles_split_),
-                        static_cast<double>(rebalances_), static_cast<double>(particles_moved_)};
+  const double row[] = {static_cast<double>(step_),
+                        time_,
+                        dt_,
+                        static_cast<double>(global_particles_),
+                        s[0],
+                        s[1],
+                        s[2],
+                        s[3],
+                        s[4],
+                        s[5],
+                        vmax,
+                        imbalance_,
+                        s[6],
+                        static_cast<double>(particles_split_),
+                        static_cast<double>(rebalances_),
+                        static_cast<double>(particles_moved_)};
   io_->diagnostics->row(row);
 }
 
@@ -303,7 +320,8 @@ double Runner::surge_front() const {
   // Z = max_i (x_i + d_i/2) - origin over fluid particles, d_i = h_i/(h/dx):
   // the leading edge of the front particle's volume, so that Z = Z0 at t = 0.
   double z = -1e300;
-  for (std::size_t i = 0; i < ps_.n_owned; ++i) z = std::max(z, ps_.x[i][0] + 0.5 * ps_.h[i] / cfg_.h_over_dx);
+  for (std::size_t i = 0; i < ps_.n_owned; ++i)
+    z = std::max(z, ps_.x[i][0] + 0.5 * ps_.h[i] / cfg_.h_over_dx);
   return decomp_->max(z) - cfg_.output.surge_origin;
 }
 
@@ -381,10 +399,11 @@ void Runner::progress(bool force) {
   const double wall = seconds_since(start_);
   const double rate = wall > 0 ? particle_steps_ / wall : 0;
   const double eta = time_ > 0 ? wall * (cfg_.t_end - time_) / time_ : 0;
-  std::printf("step %8llu  t = %.4f / %.4f s  dt = %.3e s  particles %llu  %.3g particle-steps/s  imbalance %.3f"
-              "  eta %.0f s",
-              static_cast<unsigned long long>(step_), time_, cfg_.t_end, dt_,
-              static_cast<unsigned long long>(global_particles_), rate, imbalance_, eta);
+  std::printf(
+      "step %8llu  t = %.4f / %.4f s  dt = %.3e s  particles %llu  %.3g particle-steps/s  imbalance %.3f"
+      "  eta %.0f s",
+      static_cast<unsigned long long>(step_), time_, cfg_.t_end, dt_,
+      static_cast<unsigned long long>(global_particles_), rate, imbalance_, eta);
   if (refining_) std::printf("  split %llu", static_cast<unsigned long long>(particles_split_));
   if (rebalances_ > 0)
     std::printf("  rebalances %llu (last %.3f -> %.3f)", static_cast<unsigned long long>(rebalances_),
@@ -407,8 +426,10 @@ int Runner::run() {
   last_checkpoint_wall_ = start_;
   std::signal(SIGTERM, on_stop_signal);
   std::signal(SIGUSR1, on_stop_signal);
-  if (opt_.restart.empty()) initialise();
-  else restore(opt_.restart);
+  if (opt_.restart.empty())
+    initialise();
+  else
+    restore(opt_.restart);
   progress(true);
   bool stopped = false;
   while (!finished()) {
@@ -416,7 +437,8 @@ int Runner::run() {
     const auto& O = cfg_.output;
     bool ckpt = O.checkpoint_every > 0 && time_ >= next_checkpoint_ * (1 - 1e-12);
     if (O.checkpoint_wall_interval > 0)
-      ckpt = ckpt || comm_.any(comm_.root() && seconds_since(last_checkpoint_wall_) >= O.checkpoint_wall_interval);
+      ckpt = ckpt ||
+             comm_.any(comm_.root() && seconds_since(last_checkpoint_wall_) >= O.checkpoint_wall_interval);
     if (stop_requested()) {
       stopped = true;
       break;
@@ -430,10 +452,11 @@ int Runner::run() {
   progress(true);
   write_summary(seconds_since(start_));
   if (stopped && comm_.root())
-    std::printf("splitsph: stopped at step %llu (t = %.6g s) by %s after writing a checkpoint; continue with\n"
-                "  splitsph run %s --out %s --restart latest\n",
-                static_cast<unsigned long long>(step_), time_, g_stop_signal ? "a signal" : "the stop file",
-                cfg_.file.c_str(), out_.c_str());
+    std::printf(
+        "splitsph: stopped at step %llu (t = %.6g s) by %s after writing a checkpoint; continue with\n"
+        "  splitsph run %s --out %s --restart latest\n",
+        static_cast<unsigned long long>(step_), time_, g_stop_signal ? "a signal" : "the stop file",
+        cfg_.file.c_str(), out_.c_str());
   if (stopped && comm_.root() && opt_.write_outputs) fs::remove(out_ + "/STOP");
   return stopped ? kExitCheckpointed : 0;
 }
@@ -444,7 +467,8 @@ void Runner::write_checkpoint() {
   const std::string dir = out_ + "/checkpoints";
   if (comm_.root()) fs::create_directories(dir);
   char name[64];
-  std::snprintf(name, sizeof name, "checkpoint_%06llu.h5", static_cast<unsigned long long>(checkpoint_index_));
+  std::snprintf(name, sizeof name, "checkpoint_%06llu.h5",
+                static_cast<unsigned long long>(checkpoint_index_));
   const double every = cfg_.output.checkpoint_every;
   io::CheckpointState st;
   st.case_name = cfg_.name;
@@ -480,7 +504,8 @@ void Runner::restore(const std::string& checkpoint) {
   if (path == "latest") {
     // Rank 0 looks, every rank uses its answer.
     path = comm_.broadcast(comm_.root() ? io::latest_checkpoint(out_ + "/checkpoints") : std::string());
-    if (path.empty()) throw ConfigError(out_ + "/checkpoints: --restart latest: no complete checkpoint there");
+    if (path.empty())
+      throw ConfigError(out_ + "/checkpoints: --restart latest: no complete checkpoint there");
   }
   ps_.drop_copies();
   const io::CheckpointState st = io::read_checkpoint<Dim>(comm_, path, cfg_.name, ps_);
@@ -528,17 +553,17 @@ void Runner::restore(const std::string& checkpoint) {
   }
   if (comm_.root() && !opt_.quiet)
     std::printf("restarted from %s: step %llu, t = %.6g s, %llu particles on %d rank(s)\n", path.c_str(),
-                static_cast<unsigned long long>(step_), time_, static_cast<unsigned long long>(global_particles_),
-                comm_.size());
+                static_cast<unsigned long long>(step_), time_,
+                static_cast<unsigned long long>(global_particles_), comm_.size());
 }
 
 void Runner::write_summary(double wall) {
   if (!opt_.write_outputs) return;
   // Phase times: max over ranks (the slowest rank sets the pace).
-  double ph[9] = {times_.neighbour, times_.pairs, times_.integration, times_.halo, times_.migration,
-                  times_.rebalance, times_.refine, times_.output, times_.probes};
+  double ph[9] = {times_.neighbour, times_.pairs,  times_.integration, times_.halo,  times_.migration,
+                  times_.rebalance, times_.refine, times_.output,      times_.probes};
   for (double& x : ph) x = decomp_->max(x);
-  struct rusage ru{};
+  struct rusage ru {};
   getrusage(RUSAGE_SELF, &ru);
   const double rss = decomp_->max(static_cast<double>(ru.ru_maxrss) * 1024.0);
   const std::uint64_t crossings = decomp_->sum(wall_crossings_);
@@ -562,8 +587,8 @@ void Runner::write_summary(double wall) {
   j << "  \"rebalances\": " << rebalances_ << ",\n";
   j << "  \"particles_moved_by_rebalance\": " << particles_moved_ << ",\n";
   j << "  \"last_rebalance\": {\"imbalance_before\": " << last_rebalance_.imbalance_before
-    << ", \"imbalance_after\": " << last_rebalance_.imbalance_after << ", \"moved\": " << last_rebalance_.moved
-    << ", \"seconds\": " << last_rebalance_.seconds << "},\n";
+    << ", \"imbalance_after\": " << last_rebalance_.imbalance_after
+    << ", \"moved\": " << last_rebalance_.moved << ", \"seconds\": " << last_rebalance_.seconds << "},\n";
   j << "  \"refine_seconds\": " << refine_seconds_before_ + ph[6] << ",\n";
   j << "  \"refine_fraction_of_wall\": " << (wall > 0 ? ph[6] / wall : 0) << ",\n";
   j << "  \"rebalance_seconds\": " << rebalance_seconds_before_ + ph[5] << ",\n";
@@ -593,8 +618,8 @@ int run_main(const mpi::Comm& comm, const RunOptions& opt) {
   try {
     Runner r(comm, cfg, opt);
     if (comm.root() && !opt.quiet)
-      std::printf("splitsph %s: case %s on %d rank(s) x %d thread(s), c0 = %.4g m/s, output in %s\n", version(),
-                  cfg.name.c_str(), comm.size(), opt.threads, cfg.c0,
+      std::printf("splitsph %s: case %s on %d rank(s) x %d thread(s), c0 = %.4g m/s, output in %s\n",
+                  version(), cfg.name.c_str(), comm.size(), opt.threads, cfg.c0,
                   (opt.out_dir.empty() ? "out/" + cfg.name : opt.out_dir).c_str());
     return r.run();
   } catch (const ConfigError& e) {

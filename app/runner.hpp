@@ -74,7 +74,7 @@ class Runner {
   double water_height(double x) const;
 
  private:
-  void evaluate();  ///< halo, ghosts, cell list, pair loop; sets dt_next_
+  void evaluate();     ///< halo, ghosts, cell list, pair loop; sets dt_next_
   void refine_wave();  ///< refinement criterion, splits, then a rebalance if the load moved
   void rebalance(bool force);
   void write_diagnostics();

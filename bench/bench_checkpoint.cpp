@@ -134,12 +134,13 @@ int main(int argc, char** argv) {
     hot_s.push_back(timed(comm, [&] { (void)sph::io::read_checkpoint(comm, path, "bench", in); }));
     if (comm.root()) evicted = evict(path) && evicted;
     cold_s.push_back(timed(comm, [&] { (void)sph::io::read_checkpoint(comm, path, "bench", in); }));
-    if (comm.sum(static_cast<std::uint64_t>(in.n_owned)) != n) comm.abort("bench_checkpoint: wrong particle count read");
+    if (comm.sum(static_cast<std::uint64_t>(in.n_owned)) != n)
+      comm.abort("bench_checkpoint: wrong particle count read");
   }
   const double mb = static_cast<double>(fs::file_size(path)) / 1e6;
   if (comm.root()) {
-    std::printf("checkpoint %s: %llu particles (ParticleSet<2>), %.1f MB, %d rank(s), median of %d\n", path.c_str(),
-                static_cast<unsigned long long>(n), mb, comm.size(), repeat);
+    std::printf("checkpoint %s: %llu particles (ParticleSet<2>), %.1f MB, %d rank(s), median of %d\n",
+                path.c_str(), static_cast<unsigned long long>(n), mb, comm.size(), repeat);
     std::printf("  write           %8.1f MB/s  (%.3f s; min %.3f s, max %.3f s)\n", mb / median(write_s),
                 median(write_s), *std::min_element(write_s.begin(), write_s.end()),
                 *std::max_element(write_s.begin(), write_s.end()));
@@ -148,8 +149,8 @@ int main(int argc, char** argv) {
                 evicted ? "" : "  [posix_fadvise failed: still cached]");
     const auto size_mib = static_cast<long long>(mb * 1e6 / (1 << 20)) + 1;
     const std::string dd_file = (fs::path(dir) / "bench_checkpoint.dd").string();
-    const std::string dd_write = "dd if=/dev/zero of=" + dd_file + " bs=1M count=" + std::to_string(size_mib) +
-                                 " conv=fsync 2>&1";
+    const std::string dd_write =
+        "dd if=/dev/zero of=" + dd_file + " bs=1M count=" + std::to_string(size_mib) + " conv=fsync 2>&1";
     const std::string dd_read = "dd if=" + dd_file + " of=/dev/null bs=1M 2>&1";
     std::printf("compare: %s\n         (evict it) && %s\n", dd_write.c_str(), dd_read.c_str());
     if (dd) {

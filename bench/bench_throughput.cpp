@@ -60,20 +60,23 @@ int main(int argc, char** argv) {
     const auto& t = r.times();
     const double total = t.neighbour + t.pairs + t.integration + t.halo + t.migration + t.output + t.probes +
                          t.refine + t.rebalance;
-    struct rusage ru{};
+    struct rusage ru {};
     getrusage(RUSAGE_SELF, &ru);
     const double n = static_cast<double>(r.particles().n_owned);
     if (comm.root())
-      std::printf("particles %.0f  steps %llu  wall %.3f s  %.3g particle-steps/s/rank  | neighbour %.1f%%  pairs "
-                  "%.1f%%  integration %.1f%%  halo+ghosts %.1f%%  migration %.1f%%  refine %.1f%%  rebalance %.1f%%  "
-                  "output+probes %.1f%%  | split %llu  rebalances %llu | max RSS %.0f bytes/particle\n",
-                  n * comm.size(), static_cast<unsigned long long>(r.steps()), wall, rate,
-                  100 * t.neighbour / total, 100 * t.pairs / total, 100 * t.integration / total, 100 * t.halo / total,
-                  100 * t.migration / total, 100 * t.refine / total, 100 * t.rebalance / total,
-                  100 * (t.output + t.probes) / total, static_cast<unsigned long long>(r.particles_split()),
-                  static_cast<unsigned long long>(r.rebalances()), static_cast<double>(ru.ru_maxrss) * 1024.0 / n);
+      std::printf(
+          "particles %.0f  steps %llu  wall %.3f s  %.3g particle-steps/s/rank  | neighbour %.1f%%  pairs "
+          "%.1f%%  integration %.1f%%  halo+ghosts %.1f%%  migration %.1f%%  refine %.1f%%  rebalance %.1f%% "
+          " "
+          "output+probes %.1f%%  | split %llu  rebalances %llu | max RSS %.0f bytes/particle\n",
+          n * comm.size(), static_cast<unsigned long long>(r.steps()), wall, rate, 100 * t.neighbour / total,
+          100 * t.pairs / total, 100 * t.integration / total, 100 * t.halo / total, 100 * t.migration / total,
+          100 * t.refine / total, 100 * t.rebalance / total, 100 * (t.output + t.probes) / total,
+          static_cast<unsigned long long>(r.particles_split()),
+          static_cast<unsigned long long>(r.rebalances()), static_cast<double>(ru.ru_maxrss) * 1024.0 / n);
   }
   std::sort(rates.begin(), rates.end());
-  if (comm.root()) std::printf("median %.4g particle-steps/s per rank over %d repeats\n", rates[rates.size() / 2], repeat);
+  if (comm.root())
+    std::printf("median %.4g particle-steps/s per rank over %d repeats\n", rates[rates.size() / 2], repeat);
   return 0;
 }

@@ -128,8 +128,8 @@ std::uint64_t check_datasets(const Location& root, const std::string& path) {
   }
   const auto particles = root.read_attribute<std::uint64_t>("particles");
   if (rows && particles != *rows)
-    fail(path, "attribute 'particles' = " + std::to_string(particles) + " disagrees with the datasets, which hold " +
-                   std::to_string(*rows) + " rows");
+    fail(path, "attribute 'particles' = " + std::to_string(particles) +
+                   " disagrees with the datasets, which hold " + std::to_string(*rows) + " rows");
   return particles;
 }
 
@@ -142,16 +142,15 @@ std::uint64_t check_datasets(const Location& root, const std::string& path) {
 /// recorded for people, never compared: bump kCheckpointFormatVersion when
 /// the layout or the meaning of a stored value changes.
 template <int Dim>
-CheckpointState check_checkpoint(const Location& root, const std::string& path, const std::string& expected_case,
-                                 std::uint64_t& particles) {
-  if (!root.has_attribute("format"))
-    fail(path, "missing attribute 'format': not a splitsph checkpoint");
+CheckpointState check_checkpoint(const Location& root, const std::string& path,
+                                 const std::string& expected_case, std::uint64_t& particles) {
+  if (!root.has_attribute("format")) fail(path, "missing attribute 'format': not a splitsph checkpoint");
   const auto format = root.read_attribute<std::string>("format");
   if (format != kFormat)
     fail(path, "not a splitsph checkpoint: attribute 'format' is " + in_quotes(format) + ", expected " +
                    in_quotes(kFormat));
   const std::vector<std::string> required = [] {
-    std::vector<std::string> r = {"format_version", "code_version", "case_name", "parameters",
+    std::vector<std::string> r = {"format_version", "code_version",  "case_name", "parameters",
                                   "dimension",      "ranks_written", "particles"};
     for (const auto& d : kDoubles) r.emplace_back(d.name);
     for (const auto& c : kCounts) r.emplace_back(c.name);
@@ -170,13 +169,14 @@ CheckpointState check_checkpoint(const Location& root, const std::string& path, 
     if (!root.has_attribute(name)) fail(path, "missing attribute " + in_quotes(name));
   const int dim = root.read_attribute<int>("dimension");
   if (dim != Dim)
-    fail(path, "dimension " + std::to_string(dim) + " (a " + std::to_string(dim) + "D checkpoint), this run is " +
-                   std::to_string(Dim) + "D");
+    fail(path, "dimension " + std::to_string(dim) + " (a " + std::to_string(dim) +
+                   "D checkpoint), this run is " + std::to_string(Dim) + "D");
 
   CheckpointState st;
   st.case_name = root.read_attribute<std::string>("case_name");
   if (!expected_case.empty() && st.case_name != expected_case)
-    fail(path, "written by case " + in_quotes(st.case_name) + ", this run is case " + in_quotes(expected_case));
+    fail(path,
+         "written by case " + in_quotes(st.case_name) + ", this run is case " + in_quotes(expected_case));
   st.parameters = root.read_attribute<std::string>("parameters");
   st.code_version = root.read_attribute<std::string>("code_version");
   (void)root.read_attribute<int>("ranks_written");  // any rank count may read it; checked for its type
@@ -256,7 +256,8 @@ std::vector<std::pair<std::uint64_t, std::string>> numbered_checkpoints(const st
   for (; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     constexpr std::string_view head = "checkpoint_", tail = ".h5";
-    if (name.size() <= head.size() + tail.size() || !name.starts_with(head) || !name.ends_with(tail)) continue;
+    if (name.size() <= head.size() + tail.size() || !name.starts_with(head) || !name.ends_with(tail))
+      continue;
     const std::string_view digits =
         std::string_view(name).substr(head.size(), name.size() - head.size() - tail.size());
     if (!std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
@@ -304,7 +305,8 @@ void write_checkpoint(const mpi::Comm& comm, const std::string& path, const Part
     File file = File::create(comm, tmp);
     file.write_attribute("format", kFormat);
     file.write_attribute("format_version", kCheckpointFormatVersion);
-    file.write_attribute("code_version", st.code_version.empty() ? std::string(sph::version()) : st.code_version);
+    file.write_attribute("code_version",
+                         st.code_version.empty() ? std::string(sph::version()) : st.code_version);
     file.write_attribute("case_name", st.case_name);
     file.write_attribute("parameters", st.parameters);
     file.write_attribute("dimension", Dim);
@@ -324,8 +326,7 @@ void write_checkpoint(const mpi::Comm& comm, const std::string& path, const Part
     }
     // Collective; with the MPI-IO driver this also syncs the file to disk
     // (MPI_File_sync), so the rename below publishes complete data.
-    if (H5Fflush(file.hid(), H5F_SCOPE_GLOBAL) < 0)
-      fail(tmp, "cannot flush: " + hdf5_message());
+    if (H5Fflush(file.hid(), H5F_SCOPE_GLOBAL) < 0) fail(tmp, "cannot flush: " + hdf5_message());
     file.close();
   } catch (...) {
     // This rank's file is closed by the unwinding; leave no .tmp behind. (No
@@ -343,8 +344,8 @@ void write_checkpoint(const mpi::Comm& comm, const std::string& path, const Part
 }
 
 template <int Dim>
-CheckpointState read_checkpoint(const mpi::Comm& comm, const std::string& path, const std::string& expected_case,
-                                ParticleSet<Dim>& ps) {
+CheckpointState read_checkpoint(const mpi::Comm& comm, const std::string& path,
+                                const std::string& expected_case, ParticleSet<Dim>& ps) {
   // 1. Rank 0 checks the file alone; every rank throws its verdict. Nothing
   //    collective happens on a bad file, so nothing can hang.
   const std::string root_error = comm.root() ? precheck<Dim>(path, expected_case) : std::string();
@@ -411,10 +412,10 @@ void prune_checkpoints(const std::string& dir, int keep) {
   }
 }
 
-#define SPH_IO_INSTANTIATE(D)                                                                               \
-  template void write_checkpoint<D>(const mpi::Comm&, const std::string&, const ParticleSet<D>&,            \
-                                    const CheckpointState&);                                                \
-  template CheckpointState read_checkpoint<D>(const mpi::Comm&, const std::string&, const std::string&,     \
+#define SPH_IO_INSTANTIATE(D)                                                                           \
+  template void write_checkpoint<D>(const mpi::Comm&, const std::string&, const ParticleSet<D>&,        \
+                                    const CheckpointState&);                                            \
+  template CheckpointState read_checkpoint<D>(const mpi::Comm&, const std::string&, const std::string&, \
                                               ParticleSet<D>&);
 SPH_IO_INSTANTIATE(2)
 SPH_IO_INSTANTIATE(3)

@@ -81,8 +81,8 @@ void write_checkpoint(const mpi::Comm& comm, const std::string& path, const Part
 /// checks the file alone first, the ranks agree, then all read. An empty
 /// `expected_case` accepts any case. Non-checkpoint fields of `ps` are zero.
 template <int Dim>
-CheckpointState read_checkpoint(const mpi::Comm& comm, const std::string& path, const std::string& expected_case,
-                                ParticleSet<Dim>& ps);
+CheckpointState read_checkpoint(const mpi::Comm& comm, const std::string& path,
+                                const std::string& expected_case, ParticleSet<Dim>& ps);
 
 /// "checkpoint_NNNNNN.h5" (at least six digits) for checkpoint number `index`.
 std::string checkpoint_name(std::uint64_t index);

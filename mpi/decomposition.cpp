@@ -71,7 +71,10 @@ void BlockDecomposition<Dim>::update_peers() {
         const auto D = grid_.dims[static_cast<std::size_t>(d)];
         std::int64_t cc = c[static_cast<std::size_t>(d)] + off[static_cast<std::size_t>(d)];
         if (cc < 0 || cc >= D) {
-          if (!grid_.periodic[static_cast<std::size_t>(d)]) { ok = false; break; }
+          if (!grid_.periodic[static_cast<std::size_t>(d)]) {
+            ok = false;
+            break;
+          }
           cc = (cc + D) % D;
         }
         kk = kk * D + cc;
@@ -94,7 +97,8 @@ std::vector<double> BlockDecomposition<Dim>::allgatherv(const std::vector<double
   std::vector<int> counts(static_cast<std::size_t>(size())), displs(static_cast<std::size_t>(size()), 0);
   MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_.raw());
   for (int p = 1; p < size(); ++p)
-    displs[static_cast<std::size_t>(p)] = displs[static_cast<std::size_t>(p - 1)] + counts[static_cast<std::size_t>(p - 1)];
+    displs[static_cast<std::size_t>(p)] =
+        displs[static_cast<std::size_t>(p - 1)] + counts[static_cast<std::size_t>(p - 1)];
   std::vector<double> all(static_cast<std::size_t>(displs.back() + counts.back()));
   MPI_Allgatherv(x.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, comm_.raw());
   return all;
@@ -181,7 +185,8 @@ void BlockDecomposition<Dim>::exchange_halo(ParticleSet<Dim>& ps, double range, 
       for (int d = 0; d < Dim; ++d) {
         s[static_cast<std::size_t>(d)] = r % 3 - 1;
         r /= 3;
-        if (s[static_cast<std::size_t>(d)] != 0 && !geom_.periodic[static_cast<std::size_t>(d)]) valid = false;
+        if (s[static_cast<std::size_t>(d)] != 0 && !geom_.periodic[static_cast<std::size_t>(d)])
+          valid = false;
       }
       if (!valid) continue;
       // Blocks overlapped by the box [x' - range, x' + range].
@@ -194,7 +199,10 @@ void BlockDecomposition<Dim>::exchange_halo(ParticleSet<Dim>& ps, double range, 
         if (geom_.periodic[static_cast<std::size_t>(d)]) {
           a = std::max<std::int64_t>(a, 0);
           b = std::min<std::int64_t>(b, D - 1);
-          if (a > b) { valid = false; break; }
+          if (a > b) {
+            valid = false;
+            break;
+          }
         } else {
           a = std::clamp<std::int64_t>(a, 0, D - 1);
           b = std::clamp<std::int64_t>(b, 0, D - 1);
@@ -206,7 +214,8 @@ void BlockDecomposition<Dim>::exchange_halo(ParticleSet<Dim>& ps, double range, 
       std::array<std::int64_t, Dim> c = lo;
       while (true) {
         std::int64_t k = 0;
-        for (int d = 0; d < Dim; ++d) k = k * grid_.dims[static_cast<std::size_t>(d)] + c[static_cast<std::size_t>(d)];
+        for (int d = 0; d < Dim; ++d)
+          k = k * grid_.dims[static_cast<std::size_t>(d)] + c[static_cast<std::size_t>(d)];
         const int owner = map_[static_cast<std::size_t>(k)];
         if (owner != rank() || img != nimages / 2) {
           const std::pair<int, int> key{owner, img};
@@ -260,7 +269,8 @@ void BlockDecomposition<Dim>::refresh_halo(ParticleSet<Dim>& ps, unsigned uses) 
 template <int Dim>
 std::vector<double> BlockDecomposition<Dim>::block_cost(const ParticleSet<Dim>& ps) const {
   std::vector<double> cost(static_cast<std::size_t>(grid_.count()), 0.0);
-  for (std::size_t i = 0; i < ps.n_owned; ++i) cost[static_cast<std::size_t>(block_of(ps.x[i]))] += particle_cost(ps, i);
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    cost[static_cast<std::size_t>(block_of(ps.x[i]))] += particle_cost(ps, i);
   comm_.sum(std::span<double>(cost));
   return cost;
 }

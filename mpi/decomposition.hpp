@@ -24,8 +24,8 @@ class BlockDecomposition final : public Decomposition<Dim> {
   struct Geometry {
     V lower = V::Zero(), upper = V::Zero();  ///< tank box
     std::array<bool, Dim> periodic{};
-    double min_cell = 1;   ///< smallest neighbour-cell side allowed (2 h_max)
-    int block_cells = 2;   ///< neighbour cells per block side
+    double min_cell = 1;  ///< smallest neighbour-cell side allowed (2 h_max)
+    int block_cells = 2;  ///< neighbour cells per block side
   };
 
   BlockDecomposition(const Comm& comm, const Geometry& g);

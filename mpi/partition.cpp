@@ -41,7 +41,8 @@ std::optional<std::vector<int>> partition_blocks(const BlockGrid& grid, const st
   if (total > 0) scale = std::min(scale, 1e9 / total);
   std::vector<idx_t> vwgt(static_cast<std::size_t>(n));
   for (std::int64_t k = 0; k < n; ++k)
-    vwgt[static_cast<std::size_t>(k)] = static_cast<idx_t>(std::llround(cost[static_cast<std::size_t>(k)] * scale)) + 1;
+    vwgt[static_cast<std::size_t>(k)] =
+        static_cast<idx_t>(std::llround(cost[static_cast<std::size_t>(k)] * scale)) + 1;
   std::vector<idx_t> xadj{0}, adj, adjw;
   for (std::int64_t k = 0; k < n; ++k) {
     const auto c = coords(grid, k);
@@ -71,15 +72,16 @@ std::optional<std::vector<int>> partition_blocks(const BlockGrid& grid, const st
   options[METIS_OPTION_CONTIG] = 0;
   options[METIS_OPTION_UFACTOR] = 10;  // 1% imbalance tolerance on weights
   const int status = METIS_PartGraphKway(&nvtxs, &ncon, xadj.data(), adj.data(), vwgt.data(), nullptr,
-                                         adjw.empty() ? nullptr : adjw.data(), &np, nullptr, nullptr,
-                                         options, &objval, part.data());
+                                         adjw.empty() ? nullptr : adjw.data(), &np, nullptr, nullptr, options,
+                                         &objval, part.data());
   if (status != METIS_OK) {
     if (why) *why = "METIS_PartGraphKway returned " + std::to_string(status);
     return std::nullopt;
   }
   std::vector<int> map(part.begin(), part.end());
   std::vector<double> pc(static_cast<std::size_t>(nparts), 0.0);
-  for (std::int64_t k = 0; k < n; ++k) pc[static_cast<std::size_t>(map[static_cast<std::size_t>(k)])] += cost[static_cast<std::size_t>(k)];
+  for (std::int64_t k = 0; k < n; ++k)
+    pc[static_cast<std::size_t>(map[static_cast<std::size_t>(k)])] += cost[static_cast<std::size_t>(k)];
   for (int p = 0; p < nparts; ++p)
     if (!(pc[static_cast<std::size_t>(p)] > 0)) {
       if (why) *why = "METIS left part " + std::to_string(p) + " without particles";
@@ -93,7 +95,8 @@ std::vector<int> slab_partition(const BlockGrid& grid, const std::vector<double>
   const std::int64_t nx = grid.dims[0];
   const std::int64_t per = n / nx;  // blocks per slab column (axis 0 slowest)
   std::vector<double> col(static_cast<std::size_t>(nx), 0.0);
-  for (std::int64_t k = 0; k < n; ++k) col[static_cast<std::size_t>(k / per)] += cost[static_cast<std::size_t>(k)];
+  for (std::int64_t k = 0; k < n; ++k)
+    col[static_cast<std::size_t>(k / per)] += cost[static_cast<std::size_t>(k)];
   const double total = std::accumulate(col.begin(), col.end(), 0.0);
   std::vector<int> colpart(static_cast<std::size_t>(nx));
   double acc = 0;
@@ -104,7 +107,8 @@ std::vector<int> slab_partition(const BlockGrid& grid, const std::vector<double>
     acc += col[static_cast<std::size_t>(i)];
   }
   std::vector<int> map(static_cast<std::size_t>(n));
-  for (std::int64_t k = 0; k < n; ++k) map[static_cast<std::size_t>(k)] = colpart[static_cast<std::size_t>(k / per)];
+  for (std::int64_t k = 0; k < n; ++k)
+    map[static_cast<std::size_t>(k)] = colpart[static_cast<std::size_t>(k / per)];
   return map;
 }
 

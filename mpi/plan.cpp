@@ -22,8 +22,8 @@ std::size_t entry_bytes(unsigned uses) {
 
 /// Field-major packing of entries idx (with shifts added to positions).
 template <int Dim>
-void pack(const ParticleSet<Dim>& ps, const std::vector<std::uint32_t>& idx, const std::vector<Vec<Dim>>& shift,
-          unsigned uses, std::vector<char>& buf) {
+void pack(const ParticleSet<Dim>& ps, const std::vector<std::uint32_t>& idx,
+          const std::vector<Vec<Dim>>& shift, unsigned uses, std::vector<char>& buf) {
   buf.resize(idx.size() * entry_bytes<Dim>(uses));
   char* out = buf.data();
   ps.for_each_field([&](const FieldInfo& info, const auto& f) {
@@ -56,8 +56,8 @@ void unpack(ParticleSet<Dim>& ps, const char* in, std::size_t n, std::size_t dst
 }  // namespace
 
 template <int Dim>
-void execute(const Comm& comm, CommPlan<Dim>& plan, ParticleSet<Dim>& ps, unsigned uses, std::size_t dst_begin,
-             bool exchange_counts, int tag) {
+void execute(const Comm& comm, CommPlan<Dim>& plan, ParticleSet<Dim>& ps, unsigned uses,
+             std::size_t dst_begin, bool exchange_counts, int tag) {
   const std::size_t P = plan.peers.size();
   std::vector<MPI_Request> req;
   req.reserve(2 * P);

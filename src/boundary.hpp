@@ -85,7 +85,10 @@ void add_wall_ghosts(ParticleSet<Dim>& ps, const Walls<Dim>& walls, double range
       unsigned code = 0;
       for (int d = 0; d < Dim; ++d) {
         if (!(mask & (1u << d))) continue;
-        if (side[d] < 0) { ok = false; break; }
+        if (side[d] < 0) {
+          ok = false;
+          break;
+        }
         code |= 1u << (2 * d + side[d]);
       }
       if (!ok) continue;
@@ -96,8 +99,10 @@ void add_wall_ghosts(ParticleSet<Dim>& ps, const Walls<Dim>& walls, double range
         if (!(mask & (1u << d))) continue;
         xg[d] = 2.0 * walls.plane(d, side[d]) - xg[d];
         vg[d] = -vg[d];
-        if (walls.type[d][side[d]] == BoundaryType::NoSlip) vv = -vv;
-        else vv[d] = -vv[d];
+        if (walls.type[d][side[d]] == BoundaryType::NoSlip)
+          vv = -vv;
+        else
+          vv[d] = -vv[d];
       }
       const double pg = ps.p[j] + ps.rho[j] * g.dot(xg - ps.x[j]);
       const std::size_t k = ps.append_copy(j);

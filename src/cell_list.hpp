@@ -25,8 +25,8 @@ class CellList {
   using V = Vec<Dim>;
 
   /// Sorts the entries [0, n) of x (with their ids) into cells.
-  void build(const std::vector<V>& x, const std::vector<std::uint64_t>& id, std::size_t n,
-             const V& origin, const V& cell_size) {
+  void build(const std::vector<V>& x, const std::vector<std::uint64_t>& id, std::size_t n, const V& origin,
+             const V& cell_size) {
     for (int d = 0; d < Dim; ++d) {
       if (!(cell_size[d] > 0)) throw std::invalid_argument("CellList::build: cell_size must be > 0");
       inv_[d] = 1.0 / cell_size[d];
@@ -47,7 +47,10 @@ class CellList {
     }
     std::uint64_t ncells = 1;
     for (int d = 0; d < Dim; ++d) {
-      if (n == 0) { lo_[d] = 0; hi_[d] = 0; }
+      if (n == 0) {
+        lo_[d] = 0;
+        hi_[d] = 0;
+      }
       // One empty layer around the box: stencils never leave the grid.
       lo_[d] -= 1;
       hi_[d] += 1;
@@ -67,8 +70,7 @@ class CellList {
       for (std::size_t i = 0; i < n; ++i) order_[fill[key_[i]]++] = static_cast<std::uint32_t>(i);
       for (std::uint64_t c = 0; c < ncells; ++c) {
         auto b = order_.begin() + start_[c], e = order_.begin() + start_[c + 1];
-        if (e - b > 1)
-          std::sort(b, e, [&](std::uint32_t a, std::uint32_t bb) { return id[a] < id[bb]; });
+        if (e - b > 1) std::sort(b, e, [&](std::uint32_t a, std::uint32_t bb) { return id[a] < id[bb]; });
       }
     } else {
       // Far-flung particles: sort by (cell, id) and look cells up by bisection.
@@ -124,7 +126,8 @@ class CellList {
  private:
   std::uint64_t linear(const IVec<Dim>& c) const {
     std::uint64_t k = 0;
-    for (int d = 0; d < Dim; ++d) k = k * static_cast<std::uint64_t>(ext_[d]) + static_cast<std::uint64_t>(c[d] - lo_[d]);
+    for (int d = 0; d < Dim; ++d)
+      k = k * static_cast<std::uint64_t>(ext_[d]) + static_cast<std::uint64_t>(c[d] - lo_[d]);
     return k;
   }
 

@@ -29,8 +29,7 @@ class Section {
     if (node_ && !node_.IsNull() && !node_.IsMap()) fail(node_, path_, "expected a mapping");
   }
 
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& key_path,
-                         const std::string& what) const {
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& key_path, const std::string& what) const {
     std::ostringstream s;
     s << ctx_.file;
     bool from_set = false;
@@ -56,8 +55,8 @@ class Section {
     return cn[key];
   }
 
-  double number(const std::string& key, std::optional<double> def,
-                std::function<bool(double)> ok = nullptr, const char* range = "") {
+  double number(const std::string& key, std::optional<double> def, std::function<bool(double)> ok = nullptr,
+                const char* range = "") {
     const std::string kp = join(path_, key);
     YAML::Node n = raw(key);
     double v = 0;
@@ -98,7 +97,8 @@ class Section {
         fail(n, kp, "expected an integer, got '" + n.Scalar() + "'");
       }
     }
-    if (ok && !ok(v)) fail(n, kp, std::string("value ") + std::to_string(v) + " out of range (" + range + ")");
+    if (ok && !ok(v))
+      fail(n, kp, std::string("value ") + std::to_string(v) + " out of range (" + range + ")");
     resolved_[key] = v;
     return v;
   }
@@ -263,7 +263,8 @@ void apply_override(YAML::Node& root, const std::string& file, const std::string
   }
   YAML::Node last = chain.back();
   if (last.IsScalar())
-    throw ConfigError(file + ": --set " + path + ": the parent of '" + parts.back() + "' is a value, not a section");
+    throw ConfigError(file + ": --set " + path + ": the parent of '" + parts.back() +
+                      "' is a value, not a section");
   if (last.IsSequence()) {
     std::size_t idx = 0;
     try {
@@ -271,8 +272,7 @@ void apply_override(YAML::Node& root, const std::string& file, const std::string
     } catch (...) {
       throw ConfigError(file + ": --set " + path + ": '" + parts.back() + "' is not a list index");
     }
-    if (idx >= last.size())
-      throw ConfigError(file + ": --set " + path + ": index past the end of the list");
+    if (idx >= last.size()) throw ConfigError(file + ": --set " + path + ": index past the end of the list");
     last[idx] = val;
   } else {
     last[parts.back()] = val;
@@ -289,8 +289,8 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
   c.name = top.choice("name", std::nullopt, {});
   if (c.name.empty() || c.name.find('/') != std::string::npos)
     top.fail(root["name"], "name", "must be a non-empty name without '/'");
-  c.dimension = static_cast<int>(top.integer("dimension", 2, [](std::int64_t d) { return d == 2; },
-                                             "only 2 is built in this version"));
+  c.dimension = static_cast<int>(top.integer(
+      "dimension", 2, [](std::int64_t d) { return d == 2; }, "only 2 is built in this version"));
   const auto D = static_cast<std::size_t>(c.dimension);
 
   {  // tank
@@ -298,7 +298,8 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
     c.lower = t.vector("lower", D, std::nullopt);
     c.upper = t.vector("upper", D, std::nullopt);
     for (std::size_t d = 0; d < D; ++d)
-      if (!(c.upper[d] > c.lower[d])) t.fail(t.node()["upper"], "tank.upper", "must be above tank.lower on every axis");
+      if (!(c.upper[d] > c.lower[d]))
+        t.fail(t.node()["upper"], "tank.upper", "must be above tank.lower on every axis");
     Section b = t.sub("boundaries");
     const char* axes[] = {"x", "y", "z"};
     c.boundary.resize(D);
@@ -318,7 +319,8 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
   {  // resolution
     Section r = top.sub("resolution");
     c.dx = r.number("dx", std::nullopt, positive, "> 0");
-    c.h_over_dx = r.number("h_over_dx", 1.3, [](double v) { return v >= 0.5 && v <= 4; }, "0.5 .. 4");
+    c.h_over_dx = r.number(
+        "h_over_dx", 1.3, [](double v) { return v >= 0.5 && v <= 4; }, "0.5 .. 4");
     r.finish();
   }
 
@@ -334,8 +336,10 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
       const std::string shape = s.choice("shape", std::nullopt, {"rectangle", "circle"});
       b.dx = s.number("dx", c.dx, positive, "> 0");
       b.velocity = s.vector("velocity", D, std::vector<double>(D, 0.0));
-      b.split = static_cast<int>(s.integer("split", 0, [](std::int64_t v) { return v >= 0 && v <= 4; }, "0 .. 4"));
-      b.level = static_cast<int>(s.integer("level", 0, [](std::int64_t v) { return v >= 0 && v <= 7; }, "0 .. 7"));
+      b.split = static_cast<int>(s.integer(
+          "split", 0, [](std::int64_t v) { return v >= 0 && v <= 4; }, "0 .. 4"));
+      b.level = static_cast<int>(s.integer(
+          "level", 0, [](std::int64_t v) { return v >= 0 && v <= 7; }, "0 .. 7"));
       if (shape == "rectangle") {
         b.shape = BlockSpec::Shape::Rectangle;
         b.lower = s.vector("lower", D, std::nullopt);
@@ -365,8 +369,10 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
   {  // fluid
     Section f = top.sub("fluid");
     c.rho0 = f.number("density", 1000.0, positive, "> 0");
-    c.gamma = f.number("gamma", 7.0, [](double v) { return v >= 1; }, ">= 1");
-    c.mach = f.number("mach", 0.1, [](double v) { return v > 0 && v < 1; }, "0 < mach < 1");
+    c.gamma = f.number(
+        "gamma", 7.0, [](double v) { return v >= 1; }, ">= 1");
+    c.mach = f.number(
+        "mach", 0.1, [](double v) { return v > 0 && v < 1; }, "0 < mach < 1");
     // Reference speed of the Mach rule: sqrt(2 g H), H = fluid height above the tank floor.
     double top_y = -1e300;
     const std::size_t up = D - 1;
@@ -380,8 +386,10 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
     double c0 = c.reference_speed / c.mach;
     c0 = f.number("sound_speed", c0, positive, "> 0 (give it when there is no gravity)");
     c.c0 = c0;
-    c.clamp_negative_pressure = f.choice("negative_pressure", std::string("allow"), {"allow", "clamp"}) == "clamp";
-    c.hydrostatic_start = f.choice("initial_pressure", std::string("hydrostatic"), {"hydrostatic", "zero"}) == "hydrostatic";
+    c.clamp_negative_pressure =
+        f.choice("negative_pressure", std::string("allow"), {"allow", "clamp"}) == "clamp";
+    c.hydrostatic_start =
+        f.choice("initial_pressure", std::string("hydrostatic"), {"hydrostatic", "zero"}) == "hydrostatic";
     f.finish();
   }
 
@@ -396,8 +404,10 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
   {  // time
     Section t = top.sub("time");
     c.t_end = t.number("end", std::nullopt, positive, "> 0");
-    c.cfl = t.number("cfl", 0.2, [](double v) { return v > 0 && v <= 1; }, "0 < cfl <= 1");
-    c.max_steps = static_cast<std::uint64_t>(t.integer("max_steps", 0, [](std::int64_t v) { return v >= 0; }, ">= 0"));
+    c.cfl = t.number(
+        "cfl", 0.2, [](double v) { return v > 0 && v <= 1; }, "0 < cfl <= 1");
+    c.max_steps = static_cast<std::uint64_t>(t.integer(
+        "max_steps", 0, [](std::int64_t v) { return v >= 0; }, ">= 0"));
     t.finish();
   }
 
@@ -407,12 +417,17 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
     R.mode = r.choice("mode", std::string("none"), {"none", "dynamic"});
     R.criterion = r.choice("criterion", std::string("velocity"), {"velocity", "zone"});
     R.velocity_threshold = r.number("velocity_threshold", 10.0, positive, "> 0");
-    R.epsilon = r.number("epsilon", 0.55, [](double v) { return v > 0 && v < 1; }, "0 < epsilon < 1");
-    R.alpha = r.number("alpha", 0.7, [](double v) { return v > 0 && v <= 1; }, "0 < alpha <= 1");
+    R.epsilon = r.number(
+        "epsilon", 0.55, [](double v) { return v > 0 && v < 1; }, "0 < epsilon < 1");
+    R.alpha = r.number(
+        "alpha", 0.7, [](double v) { return v > 0 && v <= 1; }, "0 < alpha <= 1");
     R.pattern = r.choice("pattern", std::string("aligned"), {"aligned", "random_rotation"});
-    R.seed = static_cast<std::uint64_t>(r.integer("seed", 12345, [](std::int64_t v) { return v >= 0; }, ">= 0"));
-    R.max_level = static_cast<int>(r.integer("max_level", 1, [](std::int64_t v) { return v >= 1 && v <= 7; }, "1 .. 7"));
-    R.every = static_cast<int>(r.integer("every", 1, [](std::int64_t v) { return v >= 1; }, ">= 1 steps"));
+    R.seed = static_cast<std::uint64_t>(r.integer(
+        "seed", 12345, [](std::int64_t v) { return v >= 0; }, ">= 0"));
+    R.max_level = static_cast<int>(r.integer(
+        "max_level", 1, [](std::int64_t v) { return v >= 1 && v <= 7; }, "1 .. 7"));
+    R.every = static_cast<int>(r.integer(
+        "every", 1, [](std::int64_t v) { return v >= 1; }, ">= 1 steps"));
     YAML::Node zn = r.raw("zones");
     YAML::Node rz(YAML::NodeType::Sequence);
     if (zn) {
@@ -438,9 +453,11 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
     O.snapshot_every = o.number("snapshot_every", 0.0, nonneg, ">= 0 simulated seconds");
     O.checkpoint_every = o.number("checkpoint_every", 0.0, nonneg, ">= 0 simulated seconds");
     O.checkpoint_wall_interval = o.number("checkpoint_wall_interval", 0.0, nonneg, ">= 0 wall seconds");
-    O.checkpoint_keep = static_cast<int>(o.integer("checkpoint_keep", 3, [](std::int64_t v) { return v >= 1; }, ">= 1"));
+    O.checkpoint_keep = static_cast<int>(o.integer(
+        "checkpoint_keep", 3, [](std::int64_t v) { return v >= 1; }, ">= 1"));
     O.checkpoint_at_end = o.boolean("checkpoint_at_end", true);
-    O.diagnostics_every = static_cast<int>(o.integer("diagnostics_every", 1, [](std::int64_t v) { return v >= 1; }, ">= 1 steps"));
+    O.diagnostics_every = static_cast<int>(o.integer(
+        "diagnostics_every", 1, [](std::int64_t v) { return v >= 1; }, ">= 1 steps"));
     O.progress_interval = o.number("progress_interval", 1.0, nonneg, ">= 0 wall seconds");
     Section p = o.sub("probes");
     Section sf = p.sub("surge_front");
@@ -460,7 +477,8 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
         } catch (const YAML::Exception&) {
           p.fail(wh[i], "output.probes.water_height", "expected a list of numbers");
         }
-        if (x < c.lower[0] || x > c.upper[0]) p.fail(wh[i], "output.probes.water_height", "probe outside the tank");
+        if (x < c.lower[0] || x > c.upper[0])
+          p.fail(wh[i], "output.probes.water_height", "probe outside the tank");
         O.water_height.push_back(x);
         rw.push_back(x);
       }
@@ -474,9 +492,12 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
   {  // decomposition
     Section d = top.sub("decomposition");
     auto& Dc = c.decomposition;
-    Dc.rebalance_trigger = d.number("rebalance_trigger", 1.05, [](double v) { return v >= 1; }, ">= 1");
-    Dc.block_cells = static_cast<int>(d.integer("block_cells", 2, [](std::int64_t v) { return v >= 2 && v <= 64; }, "2 .. 64"));
-    Dc.rebalance_every = static_cast<int>(d.integer("rebalance_every", 0, [](std::int64_t v) { return v >= 0; }, ">= 0"));
+    Dc.rebalance_trigger = d.number(
+        "rebalance_trigger", 1.05, [](double v) { return v >= 1; }, ">= 1");
+    Dc.block_cells = static_cast<int>(d.integer(
+        "block_cells", 2, [](std::int64_t v) { return v >= 2 && v <= 64; }, "2 .. 64"));
+    Dc.rebalance_every = static_cast<int>(d.integer(
+        "rebalance_every", 0, [](std::int64_t v) { return v >= 0; }, ">= 0"));
     d.finish();
   }
 
@@ -496,7 +517,8 @@ CaseConfig parse_case(const std::string& text, const std::string& name_for_error
   try {
     root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
-    throw ConfigError(name_for_errors + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    throw ConfigError(name_for_errors + ":" + std::to_string(e.mark.line + 1) +
+                      ": YAML syntax error: " + e.msg);
   }
   if (!root || !root.IsMap()) throw ConfigError(name_for_errors + ": a case file must be a YAML mapping");
   for (const auto& o : overrides) apply_override(root, name_for_errors, o, ctx.overridden);
@@ -516,7 +538,10 @@ std::string json_string(const std::string& s) {
   std::string r = "\"";
   for (char ch : s) {
     if (ch == '"' || ch == '\\') r += '\\';
-    if (ch == '\n') { r += "\\n"; continue; }
+    if (ch == '\n') {
+      r += "\\n";
+      continue;
+    }
     r += ch;
   }
   return r + "\"";
@@ -557,10 +582,14 @@ std::string yaml_to_json(const YAML::Node& n, int indent) {
 
 const char* to_string(BoundaryType b) {
   switch (b) {
-    case BoundaryType::NoSlip: return "no_slip";
-    case BoundaryType::FreeSlip: return "free_slip";
-    case BoundaryType::Open: return "open";
-    case BoundaryType::Periodic: return "periodic";
+    case BoundaryType::NoSlip:
+      return "no_slip";
+    case BoundaryType::FreeSlip:
+      return "free_slip";
+    case BoundaryType::Open:
+      return "open";
+    case BoundaryType::Periodic:
+      return "periodic";
   }
   return "?";
 }

@@ -31,8 +31,8 @@ struct BlockSpec {
   double radius = 0;                 ///< circle radius [m]
   double dx = 0;                     ///< spacing [m] (default resolution.dx)
   std::vector<double> velocity;      ///< initial velocity [m/s]
-  int split = 0;  ///< static splits: each quarters a particle (square, side dx/2), h/2
-  int level = 0;  ///< refinement level recorded on the block's particles
+  int split = 0;                     ///< static splits: each quarters a particle (square, side dx/2), h/2
+  int level = 0;                     ///< refinement level recorded on the block's particles
 };
 
 struct ZoneSpec {
@@ -83,13 +83,13 @@ struct CaseConfig {
   } refinement;
 
   struct Output {
-    double snapshot_every = 0;    ///< simulated seconds, 0 = off
-    double checkpoint_every = 0;  ///< simulated seconds, 0 = off
+    double snapshot_every = 0;            ///< simulated seconds, 0 = off
+    double checkpoint_every = 0;          ///< simulated seconds, 0 = off
     double checkpoint_wall_interval = 0;  ///< wall seconds between checkpoints, 0 = off
     int checkpoint_keep = 3;              ///< newest checkpoints kept
     bool checkpoint_at_end = true;
-    int diagnostics_every = 1;    ///< steps
-    double progress_interval = 1; ///< wall seconds between progress lines
+    int diagnostics_every = 1;     ///< steps
+    double progress_interval = 1;  ///< wall seconds between progress lines
     bool surge_front = false;
     double surge_origin = 0, surge_Z0 = 1, surge_H0 = 1;
     std::vector<double> water_height;  ///< probe x positions [m]

@@ -23,7 +23,7 @@ struct RebalanceStats {
   bool changed = false;         ///< a new map was adopted
   double imbalance_before = 1;  ///< max/mean cost over ranks
   double imbalance_after = 1;
-  std::uint64_t moved = 0;      ///< particles that changed owner (global)
+  std::uint64_t moved = 0;  ///< particles that changed owner (global)
   double seconds = 0;
 };
 

@@ -33,16 +33,10 @@ struct Integrator {
       ps.x[i] += dt * ps.vh[i];
     }
   }
-  /// Evaluation state: predicted v, rho and p of the owned particles.
-  static void predict(ParticleSet<Dim>& ps, double dt, const TaitEos& eos) {
-    const double half = 0.5 * dt;
-    for (std::size_t i = 0; i < ps.n_owned; ++i) {
-      ps.v[i] = ps.vh[i] + half * ps.a[i];
-      ps.rho[i] = ps.rhoh[i] + half * ps.drho[i];
-      ps.p[i] = eos.pressure(ps.rho[i]);
-    }
-  }
-  /// Second half kick: the state at n+1.
+  /// Second half kick from the half-step state with the rates in a, drho:
+  /// v = v^{n+1/2} + dt/2 a, rho = rho^{n+1/2} + dt/2 drho, p = p(rho).
+  /// With a^n it is the prediction for the evaluation (v*, rho*), with
+  /// a^{n+1} the state at n+1: one formula, two uses (Runner::step).
   static void kick(ParticleSet<Dim>& ps, double dt, const TaitEos& eos) {
     const double half = 0.5 * dt;
     for (std::size_t i = 0; i < ps.n_owned; ++i) {
@@ -62,8 +56,10 @@ struct Integrator {
       const double L = w.upper[d] - w.lower[d];
       for (std::size_t i = 0; i < ps.n_owned; ++i) {
         double& x = ps.x[i][d];
-        if (x >= w.upper[d]) x -= L;
-        else if (x < w.lower[d]) x += L;
+        if (x >= w.upper[d])
+          x -= L;
+        else if (x < w.lower[d])
+          x += L;
       }
     }
   }

@@ -20,9 +20,12 @@ struct CubicSpline {
   static constexpr double support = 2.0;
 
   static constexpr double sigma() {
-    if constexpr (Dim == 1) return 2.0 / 3.0;
-    else if constexpr (Dim == 2) return 10.0 / (7.0 * std::numbers::pi);
-    else return 1.0 / std::numbers::pi;
+    if constexpr (Dim == 1)
+      return 2.0 / 3.0;
+    else if constexpr (Dim == 2)
+      return 10.0 / (7.0 * std::numbers::pi);
+    else
+      return 1.0 / std::numbers::pi;
   }
   static constexpr double norm(double h) {
     double hd = h;

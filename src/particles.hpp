@@ -53,22 +53,22 @@ struct ParticleSet {
   using V = Vec<Dim>;
 
   // --- persistent state (owned particles) ---
-  std::vector<std::uint64_t> id;   ///< global id, unique, deterministic
-  std::vector<V> x;                ///< position [m]
-  std::vector<V> v;                ///< velocity [m/s] (predicted during a step)
-  std::vector<double> rho;         ///< density [kg/m^Dim]
-  std::vector<double> m;           ///< mass [kg]
-  std::vector<double> h;           ///< smoothing length [m], fixed per particle
-  std::vector<std::uint8_t> level; ///< refinement level, 0 = original size
-  std::vector<std::uint8_t> kind;  ///< Kind
-  std::vector<V> a;                ///< dv/dt at the last evaluation [m/s^2]
-  std::vector<double> drho;        ///< drho/dt at the last evaluation
+  std::vector<std::uint64_t> id;    ///< global id, unique, deterministic
+  std::vector<V> x;                 ///< position [m]
+  std::vector<V> v;                 ///< velocity [m/s] (predicted during a step)
+  std::vector<double> rho;          ///< density [kg/m^Dim]
+  std::vector<double> m;            ///< mass [kg]
+  std::vector<double> h;            ///< smoothing length [m], fixed per particle
+  std::vector<std::uint8_t> level;  ///< refinement level, 0 = original size
+  std::vector<std::uint8_t> kind;   ///< Kind
+  std::vector<V> a;                 ///< dv/dt at the last evaluation [m/s^2]
+  std::vector<double> drho;         ///< drho/dt at the last evaluation
   // --- derived or scratch ---
-  std::vector<double> p;           ///< pressure [Pa], from the equation of state
-  std::vector<V> vh;               ///< half-step velocity inside a step
-  std::vector<double> rhoh;        ///< half-step density inside a step
-  std::vector<V> vvisc;            ///< wall ghosts: velocity seen by the viscous terms
-  std::vector<double> cost;        ///< measured work: 1 + interactions at the last evaluation
+  std::vector<double> p;     ///< pressure [Pa], from the equation of state
+  std::vector<V> vh;         ///< half-step velocity inside a step
+  std::vector<double> rhoh;  ///< half-step density inside a step
+  std::vector<V> vvisc;      ///< wall ghosts: velocity seen by the viscous terms
+  std::vector<double> cost;  ///< measured work: 1 + interactions at the last evaluation
 
   std::size_t n_owned = 0;
   std::size_t n_halo = 0;
@@ -108,13 +108,16 @@ struct ParticleSet {
   /// Calls f(FieldInfo, dst_field, src_field) for every field of two sets.
   template <class F>
   static void visit2(ParticleSet& dst, const ParticleSet& src, F&& f) {
-    std::apply([&](const auto&... fl) { (f(fl.info, dst.*(fl.member), src.*(fl.member)), ...); },
-               fields());
+    std::apply([&](const auto&... fl) { (f(fl.info, dst.*(fl.member), src.*(fl.member)), ...); }, fields());
   }
   template <class F>
-  void for_each_field(F&& f) { visit(*this, std::forward<F>(f)); }
+  void for_each_field(F&& f) {
+    visit(*this, std::forward<F>(f));
+  }
   template <class F>
-  void for_each_field(F&& f) const { visit(*this, std::forward<F>(f)); }
+  void for_each_field(F&& f) const {
+    visit(*this, std::forward<F>(f));
+  }
 
   std::size_t size() const { return id.size(); }
   std::size_t n_local() const { return n_owned + n_halo; }  ///< owned + halo
@@ -157,7 +160,6 @@ struct ParticleSet {
     n_owned = w;
     resize(w);
   }
-
 };
 
 /// Global ids. Bits 0..39: index of the original particle; bits 40..55: the

@@ -78,12 +78,25 @@ class PairLoop {
   void gather(const ParticleSet<Dim>& ps, const CellList<Dim>& cells, const TaitEos& eos) {
     const auto& ord = cells.order();
     const std::size_t n = ord.size();
-    x_.resize(n); v_.resize(n); vv_.resize(n); m_.resize(n); h_.resize(n); rho_.resize(n); pr_.resize(n); c_.resize(n);
-    owned_.resize(n); orig_.resize(n); start_.clear();
+    x_.resize(n);
+    v_.resize(n);
+    vv_.resize(n);
+    m_.resize(n);
+    h_.resize(n);
+    rho_.resize(n);
+    pr_.resize(n);
+    c_.resize(n);
+    owned_.resize(n);
+    orig_.resize(n);
+    start_.clear();
     for (std::size_t k = 0; k < n; ++k) {
       const std::uint32_t i = ord[k];
-      x_[k] = ps.x[i]; v_[k] = ps.v[i];
-      vv_[k] = ps.kind[i] == static_cast<std::uint8_t>(Kind::WallGhost) ? ps.vvisc[i] : ps.v[i]; m_[k] = ps.m[i]; h_[k] = ps.h[i]; rho_[k] = ps.rho[i];
+      x_[k] = ps.x[i];
+      v_[k] = ps.v[i];
+      vv_[k] = ps.kind[i] == static_cast<std::uint8_t>(Kind::WallGhost) ? ps.vvisc[i] : ps.v[i];
+      m_[k] = ps.m[i];
+      h_[k] = ps.h[i];
+      rho_[k] = ps.rho[i];
       pr_[k] = ps.p[i] / (ps.rho[i] * ps.rho[i]);
       c_[k] = eos.sound_speed(ps.rho[i]);
       owned_[k] = i < ps.n_owned;
@@ -135,7 +148,8 @@ class PairLoop {
           acc -= (mj * (pri + pr_[j] + pi) * F) * dx;
           if constexpr (Laminar) {
             const double rhoj = rho_[j];
-            acc += (mj * (rho_nu * (rhoi + rhoj)) * r2 * F / (rhoi * rhoj * (r2 + 0.01 * hij * hij))) * (vi - vv_[j]);
+            acc += (mj * (rho_nu * (rhoi + rhoj)) * r2 * F / (rhoi * rhoj * (r2 + 0.01 * hij * hij))) *
+                   (vi - vv_[j]);
           }
         }
       });
@@ -155,7 +169,8 @@ class PairLoop {
     lim.dt_cv = dt_cv;
     lim.dt_force = dt_force;
     if constexpr (Laminar) {
-      for (std::size_t i = 0; i < ps.n_owned; ++i) lim.dt_visc = std::min(lim.dt_visc, ps.h[i] * ps.h[i] / phys.nu);
+      for (std::size_t i = 0; i < ps.n_owned; ++i)
+        lim.dt_visc = std::min(lim.dt_visc, ps.h[i] * ps.h[i] / phys.nu);
     }
     return lim;
   }

@@ -36,7 +36,7 @@ void enumerate_scene(const CaseConfig& c, const TaitEos& eos,
     // A particle of the lattice, statically split b.split times: four
     // quarters at +-d/4 per axis (the lattice of half the spacing), m/4, h/2.
     const std::function<void(const SceneParticle<Dim>&, double, int)> emit = [&](const SceneParticle<Dim>& p,
-                                                                                double d, int splits) {
+                                                                                 double d, int splits) {
       if (splits == 0) {
         SceneParticle<Dim> q = p;
         q.id = next_id++;

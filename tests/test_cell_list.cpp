@@ -21,9 +21,9 @@ void check(std::size_t n, double spread, std::uint32_t seed) {
   const double h0 = 0.05;
   for (std::size_t i = 0; i < n; ++i) {
     x[i] = V(u(rng), u(rng));
-    if (i % 97 == 0) x[i] *= spread;  // a few far-flung particles
+    if (i % 97 == 0) x[i] *= spread;                            // a few far-flung particles
     h[i] = h0 * (i % 3 == 0 ? 0.5 : (i % 3 == 1 ? 0.7 : 1.0));  // levels 0, 1 and alpha = 0.7 / 0.5
-    id[i] = (i * 2654435761u) % 1000003u;  // unique, not in index order
+    id[i] = (i * 2654435761u) % 1000003u;                       // unique, not in index order
   }
   // Duplicate a position: coincident particles must both be found.
   x[1] = x[0];

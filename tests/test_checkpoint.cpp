@@ -308,7 +308,8 @@ void round_trip(const std::string& path) {
     EXPECT_EQ(file.read_attribute<int>("ranks_written"), comm().size());
     EXPECT_EQ(file.read_attribute<std::uint64_t>("particles"), n);
     const io::Group g = file.open_group("particles");
-    for (const auto& d : io::particle_datasets<Dim>(sph::kCheckpoint)) EXPECT_TRUE(g.exists(d.name)) << d.name;
+    for (const auto& d : io::particle_datasets<Dim>(sph::kCheckpoint))
+      EXPECT_TRUE(g.exists(d.name)) << d.name;
     for (const char* name : {"pressure", "half_step_velocity", "half_step_density", "viscous_velocity"})
       EXPECT_FALSE(g.exists(name)) << name << " is not a checkpoint field";
   }
@@ -470,9 +471,9 @@ TEST(BadCheckpoint, WrongComponentCount) {
   const std::uint64_t n = global_count<2>();
   write_good<2>(path);
   replace_dataset<double>(path, "position", n, 3);
-  expect_io_error([&] { read(path); },
-                  {path, "'/particles/position' is float64 (" + std::to_string(n) + ", 3)",
-                   "expected float64 (N, 2)"});
+  expect_io_error(
+      [&] { read(path); },
+      {path, "'/particles/position' is float64 (" + std::to_string(n) + ", 3)", "expected float64 (N, 2)"});
 }
 
 TEST(BadCheckpoint, WrongElementType) {
@@ -509,7 +510,8 @@ TEST(BadCheckpoint, ErrorIsTheSameOnEveryRank) {
 // --- fault injection -------------------------------------------------------------
 
 TEST(Checkpoint, InjectedDelayHoldsTheWriteBeforeTheRename) {
-  const std::string prev = scratch("delay/checkpoint_000001.h5"), path = scratch("delay/checkpoint_000002.h5");
+  const std::string prev = scratch("delay/checkpoint_000001.h5"),
+                    path = scratch("delay/checkpoint_000002.h5");
   write_good<2>(prev);
   ASSERT_EQ(setenv(io::kCheckpointDelayVariable, "0.5", 1), 0);
   // Rank 0 watches the folder while the write sleeps: the .tmp is there, the

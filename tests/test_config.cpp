@@ -39,7 +39,8 @@ void expect_error(const std::string& text, const std::vector<std::string>& fragm
     FAIL() << "no error for fragments " << fragments.front();
   } catch (const sph::ConfigError& e) {
     const std::string msg = e.what();
-    for (const auto& f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
+    for (const auto& f : fragments)
+      EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
   }
 }
 
@@ -65,9 +66,9 @@ TEST(Config, GoodCaseResolvesDefaults) {
 }
 
 TEST(Config, SetOverridesAnyKey) {
-  const auto c = sph::parse_case(kGood, "case.yaml",
-                                 {"resolution.dx=0.05", "blocks.0.upper=[1.5, 0.5]", "refinement.mode=dynamic",
-                                  "fluid.sound_speed=40"});
+  const auto c = sph::parse_case(
+      kGood, "case.yaml",
+      {"resolution.dx=0.05", "blocks.0.upper=[1.5, 0.5]", "refinement.mode=dynamic", "fluid.sound_speed=40"});
   EXPECT_DOUBLE_EQ(c.dx, 0.05);
   EXPECT_DOUBLE_EQ(c.blocks[0].upper[0], 1.5);
   EXPECT_EQ(c.refinement.mode, "dynamic");
@@ -75,14 +76,18 @@ TEST(Config, SetOverridesAnyKey) {
 }
 
 TEST(Config, UnknownKey) {
-  expect_error(replace(kGood, "  dx: 0.1\n", "  dx: 0.1\n  dxx: 3\n"), {"case.yaml:9", "resolution.dxx", "unknown key"});
+  expect_error(replace(kGood, "  dx: 0.1\n", "  dx: 0.1\n  dxx: 3\n"),
+               {"case.yaml:9", "resolution.dxx", "unknown key"});
   expect_error(kGood, {"--set", "resolution.spacing", "unknown key"}, {"resolution.spacing=2"});
 }
 
 TEST(Config, WrongType) {
-  expect_error(replace(kGood, "dx: 0.1", "dx: fine"), {"case.yaml:8", "resolution.dx", "expected a number", "fine"});
-  expect_error(replace(kGood, "upper: [2, 2]", "upper: [2, 2, 2]"), {"case.yaml:4", "tank.upper", "list of 2"});
-  expect_error(replace(kGood, "y_max: open", "y_max: sticky"), {"case.yaml:5", "tank.boundaries.y_max", "sticky"});
+  expect_error(replace(kGood, "dx: 0.1", "dx: fine"),
+               {"case.yaml:8", "resolution.dx", "expected a number", "fine"});
+  expect_error(replace(kGood, "upper: [2, 2]", "upper: [2, 2, 2]"),
+               {"case.yaml:4", "tank.upper", "list of 2"});
+  expect_error(replace(kGood, "y_max: open", "y_max: sticky"),
+               {"case.yaml:5", "tank.boundaries.y_max", "sticky"});
   expect_error(kGood, {"--set time.end", "expected a number"}, {"time.end=soon"});
 }
 
@@ -96,9 +101,11 @@ TEST(Config, ImpossibleValues) {
   expect_error(replace(kGood, "dx: 0.1", "dx: 0"), {"case.yaml:8", "resolution.dx", "out of range"});
   expect_error(replace(kGood, "dx: 0.1", "dx: -0.1"), {"case.yaml:8", "resolution.dx", "out of range"});
   expect_error(replace(kGood, "end: 1.0", "end: 0"), {"case.yaml:10", "time.end", "out of range"});
-  expect_error(replace(kGood, "upper: [1, 1]", "upper: [3, 1]"), {"case.yaml", "blocks.0", "outside the tank"});
+  expect_error(replace(kGood, "upper: [1, 1]", "upper: [3, 1]"),
+               {"case.yaml", "blocks.0", "outside the tank"});
   expect_error(replace(kGood, "upper: [2, 2]", "upper: [-1, 2]"), {"case.yaml:4", "tank.upper"});
-  expect_error(replace(kGood, "x_max: free_slip", "x_max: periodic"), {"case.yaml", "periodic", "both sides"});
+  expect_error(replace(kGood, "x_max: free_slip", "x_max: periodic"),
+               {"case.yaml", "periodic", "both sides"});
   expect_error(kGood, {"--set refinement.epsilon", "out of range"}, {"refinement.epsilon=1.5"});
 }
 

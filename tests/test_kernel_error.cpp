@@ -3,8 +3,6 @@
 // no-op split, independence from the pattern's rotation (checked against a
 // brute-force full-plane integral), the exact length scaling, and the paper's
 // Fig. 1 claim, which holds at h0/d_ref = 1 and not at 1.3 or 0.9.
-#include "src/refine/kernel_error.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +12,7 @@
 #include <utility>
 
 #include "src/kernel.hpp"
+#include "src/refine/kernel_error.hpp"
 
 namespace sph::refine {
 namespace {
@@ -118,7 +117,7 @@ TEST(KernelError, ExactLengthScaling) {
 
 TEST(KernelError, Fig1HoldsForOneRatioOnly) {
   // The paper's point (0.55, 0.7) lies in E < 0.009 in both cases at h0 = d_ref...
-  EXPECT_LT(kernel_gradient_error(0.55, 0.7, kFig1, HCase::H0), kFig1Threshold);      // 0.00373
+  EXPECT_LT(kernel_gradient_error(0.55, 0.7, kFig1, HCase::H0), kFig1Threshold);       // 0.00373
   EXPECT_LT(kernel_gradient_error(0.55, 0.7, kFig1, HCase::AlphaH0), kFig1Threshold);  // 0.00221
   // ... but not at the cases' default h/dx = 1.3 (0.0122 / 0.0196), nor at 0.9
   // (h(x) = alpha h0 case: 0.0385).

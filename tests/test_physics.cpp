@@ -128,9 +128,9 @@ TEST(Physics, DamBreak3600FrontAgainstMartinMoyce) {
   sph::mpi::Comm comm;
   const double tstar_end = 2.55;
   const double t_end = tstar_end / std::sqrt(9.81 / 25.0);
-  const auto cfg = sph::load_case(SPLITSPH_SOURCE_DIR "/cases/dambreak.yaml",
-                                  {"resolution.dx=0.416667", "time.end=" + std::to_string(t_end),
-                                   "output.snapshot_every=0"});
+  const auto cfg = sph::load_case(
+      SPLITSPH_SOURCE_DIR "/cases/dambreak.yaml",
+      {"resolution.dx=0.416667", "time.end=" + std::to_string(t_end), "output.snapshot_every=0"});
   sph::app::Runner r(comm, cfg, quiet());
   r.initialise();
   std::vector<double> ts{0}, zs{r.surge_front() / 25.0};
@@ -161,7 +161,10 @@ TEST(Physics, DamBreak3600FrontAgainstMartinMoyce) {
     return ys.back();
   };
   std::vector<double> et, ez;
-  for (auto& [t, z] : exp) { et.push_back(t); ez.push_back(z); }
+  for (auto& [t, z] : exp) {
+    et.push_back(t);
+    ez.push_back(z);
+  }
   for (double t : {1.0, 1.5, 2.0, 2.5}) {
     const double zsim = interp(ts, zs, t), zexp = interp(et, ez, t);
     const double rel = (zsim - zexp) / zexp;

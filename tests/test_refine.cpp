@@ -170,7 +170,8 @@ void expect_conserved(const PS& before, const PS& after, const V& about, const c
   EXPECT_LE(std::abs(b.L - a.L), tol * a.scale_L) << what;
   std::printf("  [%s] relative change: mass %.1e  P %.1e %.1e  KE %.1e  L %.1e\n", what,
               std::abs(b.mass - a.mass) / a.mass, std::abs(b.px - a.px) / a.scale_p,
-              std::abs(b.py - a.py) / a.scale_p, std::abs(b.ke - a.ke) / a.ke, std::abs(b.L - a.L) / a.scale_L);
+              std::abs(b.py - a.py) / a.scale_p, std::abs(b.ke - a.ke) / a.ke,
+              std::abs(b.L - a.L) / a.scale_L);
 }
 
 std::vector<std::uint32_t> interior_parents(const PS& ps, std::size_t stride) {
@@ -473,7 +474,8 @@ TEST(Refine, MaxLevelRespected) {
   prepare(q, cells, w);
   EXPECT_THROW(rf::split(q, cells, {top}, p, w, eos()), std::invalid_argument);
   EXPECT_THROW(rf::split(q, cells, {3, 1}, p, w, eos()), std::invalid_argument);
-  EXPECT_THROW(rf::split(q, cells, {static_cast<std::uint32_t>(q.n_owned)}, p, w, eos()), std::invalid_argument);
+  EXPECT_THROW(rf::split(q, cells, {static_cast<std::uint32_t>(q.n_owned)}, p, w, eos()),
+               std::invalid_argument);
 }
 
 TEST(Refine, CriteriaSelectExactly) {
@@ -515,10 +517,11 @@ TEST(Refine, WallRule) {
     const double a = 0.5 * eps * kDx, clear = p.wall_clearance * 0.5 * kDx;
     const std::uint32_t floor_p = 5 * 12 + 0, corner = 0, left = 0 * 12 + 6;
     const std::uint32_t squeezed = 8 * 12 + 0, squeezed_rot = 11 * 12 + 0;
-    base.x[squeezed][1] = a + 0.9 * clear;   // daughters at 0.9 clearance from the floor
+    base.x[squeezed][1] = a + 0.9 * clear;      // daughters at 0.9 clearance from the floor
     base.x[squeezed_rot][1] = a + 1.1 * clear;  // aligned: allowed; rotated: may be refused
     rf::SplitStats st;
-    const PS after = split_copy(base, {corner, left, floor_p, squeezed, squeezed_rot}, p, w, &st, V(0, -9.81));
+    const PS after =
+        split_copy(base, {corner, left, floor_p, squeezed, squeezed_rot}, p, w, &st, V(0, -9.81));
     EXPECT_EQ(st.split, 4u) << "eps " << eps;
     EXPECT_EQ(st.refused_wall, 1u) << "eps " << eps;
     const auto idx = by_id(after);

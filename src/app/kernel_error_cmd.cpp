@@ -16,8 +16,10 @@ namespace {
 std::string shell_quote(const std::string& s) {
   std::string out = "'";
   for (const char c : s) {
-    if (c == '\'') out += "'\\''";
-    else out += c;
+    if (c == '\'')
+      out += "'\\''";
+    else
+      out += c;
   }
   return out + "'";
 }
@@ -77,20 +79,22 @@ int kernel_error_main(const KernelErrorOptions& opt) {
 
   std::printf("kernel gradient error (eq. 11), h0/d_ref = %g, E in units of d_ref^-4, threshold %g\n",
               opt.h_over_dx, refine::kFig1Threshold);
-  std::printf("  %zu grid points (step %g) in %.2f s -> %s\n", map.points.size(), opt.step, seconds, csv.c_str());
+  std::printf("  %zu grid points (step %g) in %.2f s -> %s\n", map.points.size(), opt.step, seconds,
+              csv.c_str());
   for (const auto& [e, a] : {std::pair{0.5, 0.5}, std::pair{0.55, 0.7}}) {
     const double e0 = refine::kernel_gradient_error(e, a, opt.h_over_dx, HCase::H0);
     const double e1 = refine::kernel_gradient_error(e, a, opt.h_over_dx, HCase::AlphaH0);
-    std::printf("  (eps, alpha) = (%.2f, %.2f): E[h=h0] = %.5f, E[h=alpha h0] = %.5f%s\n", e, a, e0, e1,
-                (e0 < refine::kFig1Threshold && e1 < refine::kFig1Threshold) ? "  (both below threshold)" : "");
+    std::printf(
+        "  (eps, alpha) = (%.2f, %.2f): E[h=h0] = %.5f, E[h=alpha h0] = %.5f%s\n", e, a, e0, e1,
+        (e0 < refine::kFig1Threshold && e1 < refine::kFig1Threshold) ? "  (both below threshold)" : "");
   }
   const refine::SelectionRule rule;
   const auto sel = refine::select_refinement_parameters(map, rule);
   if (sel) {
-    std::printf("  selected (min max(E) over eps in [%g, %g], alpha <= %g): (%.3f, %.3f), E = %.5f / %.5f%s\n",
-                rule.eps_min, rule.eps_max, rule.alpha_max, sel->point.epsilon, sel->point.alpha,
-                sel->point.error_h0, sel->point.error_alpha_h0,
-                sel->below_threshold ? "" : "  (NOT below threshold)");
+    std::printf(
+        "  selected (min max(E) over eps in [%g, %g], alpha <= %g): (%.3f, %.3f), E = %.5f / %.5f%s\n",
+        rule.eps_min, rule.eps_max, rule.alpha_max, sel->point.epsilon, sel->point.alpha, sel->point.error_h0,
+        sel->point.error_alpha_h0, sel->below_threshold ? "" : "  (NOT below threshold)");
   } else {
     std::printf("  selected: none (no grid point within the rule's bounds)\n");
   }

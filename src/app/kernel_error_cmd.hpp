@@ -21,9 +21,9 @@ struct KernelErrorOptions {
   /// (h0 = d_ref, see refine::kFig1HOverDref); the cases' default h/dx = 1.3
   /// is one `--h-over-dx 1.3` away.
   double h_over_dx = refine::kFig1HOverDref;
-  double step = 0.025;                      ///< grid step in eps and alpha
+  double step = 0.025;  ///< grid step in eps and alpha
   std::string out_dir = "out/kernel_error";
-  bool png = true;                          ///< run the plotting script
+  bool png = true;  ///< run the plotting script
 };
 
 /// Returns 0 on success, 1 on a bad option or a failed write; a failed PNG

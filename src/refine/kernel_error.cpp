@@ -104,15 +104,15 @@ std::vector<Piece> make_pieces(const std::array<Projected, 3>& k, double R, int 
 
 }  // namespace
 
-double kernel_gradient_error(double eps, double alpha, double h_over_dref, HCase which,
-                             const Quadrature& q) {
+double kernel_gradient_error(double eps, double alpha, double h_over_dref, HCase which, const Quadrature& q) {
   if (!(eps >= 0.0) || !(alpha > 0.0) || !(h_over_dref > 0.0))
-    throw std::invalid_argument("kernel_gradient_error: need eps >= 0, alpha > 0, h/d_ref > 0; got eps=" +
-                                std::to_string(eps) + " alpha=" + std::to_string(alpha) +
-                                " h_over_dref=" + std::to_string(h_over_dref));
+    throw std::invalid_argument(
+        "kernel_gradient_error: need eps >= 0, alpha > 0, h/d_ref > 0; got eps=" + std::to_string(eps) +
+        " alpha=" + std::to_string(alpha) + " h_over_dref=" + std::to_string(h_over_dref));
   if (q.cells_per_h < 1 || q.gauss_points < 1 || q.gauss_points > 16)
-    throw std::invalid_argument("kernel_gradient_error: need cells_per_h >= 1, 1 <= gauss_points <= 16; got " +
-                                std::to_string(q.cells_per_h) + ", " + std::to_string(q.gauss_points));
+    throw std::invalid_argument(
+        "kernel_gradient_error: need cells_per_h >= 1, 1 <= gauss_points <= 16; got " +
+        std::to_string(q.cells_per_h) + ", " + std::to_string(q.gauss_points));
 
   // Lengths in units of d_ref (header): h0 = h/d_ref, half side s = eps/2.
   const double h0 = h_over_dref;
@@ -200,8 +200,7 @@ KernelErrorMap kernel_error_map(double h_over_dref, double step, const Quadratur
   return map;
 }
 
-std::optional<Selection> select_refinement_parameters(const KernelErrorMap& map,
-                                                      const SelectionRule& rule) {
+std::optional<Selection> select_refinement_parameters(const KernelErrorMap& map, const SelectionRule& rule) {
   // Small slack so that grid values computed as i/n equal to a bound count.
   const double tol = 1e-12;
   std::optional<Selection> best;
@@ -213,8 +212,8 @@ std::optional<Selection> select_refinement_parameters(const KernelErrorMap& map,
     bool better = e < best_e;
     if (best && e == best_e) {
       const KernelErrorPoint& b = best->point;
-      better = p.alpha < b.alpha ||
-               (p.alpha == b.alpha && std::abs(p.epsilon - 0.5) < std::abs(b.epsilon - 0.5));
+      better =
+          p.alpha < b.alpha || (p.alpha == b.alpha && std::abs(p.epsilon - 0.5) < std::abs(b.epsilon - 0.5));
     }
     if (better) {
       best_e = e;

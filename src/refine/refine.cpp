@@ -20,12 +20,18 @@ double Params::d_ref(int level) const { return std::ldexp(d_ref0, -level); }
 Params make_params(const CaseConfig& c) {
   const auto& R = c.refinement;
   Params p;
-  if (R.criterion == "velocity") p.criterion = Criterion::Velocity;
-  else if (R.criterion == "zone") p.criterion = Criterion::Zone;
-  else throw ConfigError(c.file + ": refinement.criterion: unknown criterion '" + R.criterion + "'");
-  if (R.pattern == "aligned") p.pattern = Pattern::Aligned;
-  else if (R.pattern == "random_rotation") p.pattern = Pattern::RandomRotation;
-  else throw ConfigError(c.file + ": refinement.pattern: unknown pattern '" + R.pattern + "'");
+  if (R.criterion == "velocity")
+    p.criterion = Criterion::Velocity;
+  else if (R.criterion == "zone")
+    p.criterion = Criterion::Zone;
+  else
+    throw ConfigError(c.file + ": refinement.criterion: unknown criterion '" + R.criterion + "'");
+  if (R.pattern == "aligned")
+    p.pattern = Pattern::Aligned;
+  else if (R.pattern == "random_rotation")
+    p.pattern = Pattern::RandomRotation;
+  else
+    throw ConfigError(c.file + ": refinement.pattern: unknown pattern '" + R.pattern + "'");
   p.velocity_threshold = R.velocity_threshold;
   p.zones = R.zones;
   p.epsilon = R.epsilon;
@@ -77,7 +83,10 @@ std::vector<std::uint32_t> select_candidates(const ParticleSet<Dim>& ps, const P
           const auto k = static_cast<std::size_t>(d);
           in = ps.x[i][d] >= z.lower[k] && ps.x[i][d] <= z.upper[k];
         }
-        if (in) { take = true; break; }
+        if (in) {
+          take = true;
+          break;
+        }
       }
     }
     if (take) out.push_back(static_cast<std::uint32_t>(i));
@@ -99,8 +108,8 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
   for (std::size_t k = 0; k < parents.size(); ++k) {
     const std::uint32_t n = parents[k];
     if (n >= ps.n_owned)
-      throw std::invalid_argument("refine::split: parent index " + std::to_string(n) + " is not owned (n_owned " +
-                                  std::to_string(ps.n_owned) + ")");
+      throw std::invalid_argument("refine::split: parent index " + std::to_string(n) +
+                                  " is not owned (n_owned " + std::to_string(ps.n_owned) + ")");
     if (k > 0 && n <= parents[k - 1])
       throw std::invalid_argument("refine::split: parent indices must be strictly ascending (" +
                                   std::to_string(parents[k - 1]) + ", " + std::to_string(n) + ")");
@@ -152,7 +161,8 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
     const V o0 = u + w, o1 = w - u;
     const std::array<V, kDaughters> off{o0, o1, V(-o0), V(-o1)};
     std::array<V, kDaughters> xd;
-    for (int k = 0; k < kDaughters; ++k) xd[static_cast<std::size_t>(k)] = ps.x[n] + off[static_cast<std::size_t>(k)];
+    for (int k = 0; k < kDaughters; ++k)
+      xd[static_cast<std::size_t>(k)] = ps.x[n] + off[static_cast<std::size_t>(k)];
 
     // Wall rule.
     const double clearance = p.wall_clearance * p.d_ref(lev + 1);
@@ -176,7 +186,8 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
       bool inside = true;
       for (int d = 0; d < Dim; ++d) inside = inside && centre[d] >= lo[d] && centre[d] <= hi[d];
       if (inside)
-        cells.for_each_stencil_cell(centre, [&](std::uint32_t b, std::uint32_t e) { ranges.emplace_back(b, e); });
+        cells.for_each_stencil_cell(centre,
+                                    [&](std::uint32_t b, std::uint32_t e) { ranges.emplace_back(b, e); });
       int d = Dim - 1;
       while (d >= 0 && sh[d] == 1) sh[d--] = -1;
       if (d < 0) break;
@@ -199,7 +210,8 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
           den += ps.m[j] / ps.rho[j] * W;
         }
       if (!(den > 0))
-        throw std::logic_error("refine::split: no neighbour at a daughter of particle id " + std::to_string(ps.id[n]));
+        throw std::logic_error("refine::split: no neighbour at a daughter of particle id " +
+                               std::to_string(ps.id[n]));
       dau.push_back({x, num / den});
     }
     accepted.push_back(n);
@@ -219,8 +231,10 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
         if (!walls.periodic(ax)) continue;
         const double L = walls.upper[ax] - walls.lower[ax];
         double& xa = ps.x[i][ax];
-        if (xa >= walls.upper[ax]) xa -= L;
-        else if (xa < walls.lower[ax]) xa += L;
+        if (xa >= walls.upper[ax])
+          xa -= L;
+        else if (xa < walls.lower[ax])
+          xa += L;
         if (xa >= walls.upper[ax]) xa = walls.lower[ax];  // -tiny + L rounded up to upper
       }
       ps.m[i] = 0.25 * ps.m[n];
@@ -243,7 +257,7 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
 }
 
 template std::vector<std::uint32_t> select_candidates<2>(const ParticleSet<2>&, const Params&);
-template SplitStats split<2>(ParticleSet<2>&, const CellList<2>&, const std::vector<std::uint32_t>&, const Params&,
-                             const Walls<2>&, const TaitEos&);
+template SplitStats split<2>(ParticleSet<2>&, const CellList<2>&, const std::vector<std::uint32_t>&,
+                             const Params&, const Walls<2>&, const TaitEos&);
 
 }  // namespace sph::refine

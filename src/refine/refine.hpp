@@ -93,9 +93,9 @@ struct Params {
   double epsilon = 0.55;           ///< square side in units of d_ref(level)
   double alpha = 0.7;              ///< h_d = alpha h_n
   Pattern pattern = Pattern::Aligned;
-  std::uint64_t seed = 12345;      ///< key of the rotation angles
-  int max_level = 1;               ///< particles at this level are not refined
-  double d_ref0 = 0;               ///< initial spacing (resolution.dx) [m]
+  std::uint64_t seed = 12345;  ///< key of the rotation angles
+  int max_level = 1;           ///< particles at this level are not refined
+  double d_ref0 = 0;           ///< initial spacing (resolution.dx) [m]
   /// Minimum distance of a daughter from a wall plane, in units of d_ref(level+1).
   double wall_clearance = 0.25;
 
