@@ -88,7 +88,6 @@ class PairLoop {
     c_.resize(n);
     owned_.resize(n);
     orig_.resize(n);
-    start_.clear();
     for (std::size_t k = 0; k < n; ++k) {
       const std::uint32_t i = ord[k];
       x_[k] = ps.x[i];
@@ -109,9 +108,6 @@ class PairLoop {
   StepLimits run(ParticleSet<Dim>& ps, const PhysicsParams& phys, const V& g) {
     const auto& ord = cells_->order();
     const auto n = static_cast<std::int64_t>(ord.size());
-    // Inverse permutation: position in (cell, id) order of each input entry.
-    pos_.resize(ord.size());
-    for (std::size_t k = 0; k < ord.size(); ++k) pos_[ord[k]] = static_cast<std::uint32_t>(k);
     double dt_cv = 1e300, dt_force = 1e300;
     const double alpha = phys.av_alpha, beta = phys.av_beta;
     const double rho_nu = phys.nu;  // mu_i = rho_i nu
@@ -179,8 +175,7 @@ class PairLoop {
   std::vector<V> x_, v_, vv_;
   std::vector<double> m_, h_, rho_, pr_, c_;
   std::vector<char> owned_;
-  std::vector<std::uint32_t> orig_, pos_;
-  std::vector<std::uint32_t> start_;
+  std::vector<std::uint32_t> orig_;
 };
 
 }  // namespace sph

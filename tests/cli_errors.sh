@@ -180,6 +180,38 @@ else
   fail "good case (dambreak, 2 steps)" "exit status $?"
 fi
 
+# --- bad checkpoints at the command line: exit 2, a message naming the file
+# and the problem, no crash and no hang (the io layer's own tests cover each
+# kind of damage; these check that the run reports them cleanly)
+ck_run() {  # NAME RESTART_ARG PATTERN [CASE]
+  local name=$1 arg=$2 pattern=$3 case=${4:-$BASE}
+  timeout "$LIMIT" "$BIN" run "$case" --quiet --out "$TMP/ck_out" --restart "$arg" > "$TMP/stdout" 2> "$TMP/stderr"
+  local rc=$?
+  if [[ $rc -ne 2 ]]; then
+    fail "restart: $name" "exit status $rc (want 2)"
+  elif ! grep -Eq "$pattern" "$TMP/stderr"; then
+    fail "restart: $name" "stderr does not match /$pattern/"
+  else
+    pass "restart: $name"
+  fi
+}
+rm -rf "$TMP/ck_out"
+if timeout "$LIMIT" "$BIN" run "$BASE" --quiet --out "$TMP/ck_good" --set time.max_steps=3 > /dev/null 2>&1 &&
+   [[ -f $TMP/ck_good/checkpoints/checkpoint_000000.h5 ]]; then
+  good=$TMP/ck_good/checkpoints/checkpoint_000000.h5
+  cp "$good" "$TMP/truncated.h5"
+  truncate -s $(( $(stat -c %s "$good") * 4 / 10 )) "$TMP/truncated.h5"
+  ck_run "truncated file" "$TMP/truncated.h5" "truncated\.h5"
+  printf 'not an hdf5 file\n' > "$TMP/garbage.h5"
+  ck_run "not an HDF5 file" "$TMP/garbage.h5" "garbage\.h5"
+  ck_run "missing file" "$TMP/none.h5" "none\.h5"
+  ck_run "no checkpoint for latest" latest "no complete checkpoint"
+  sed 's/^name: cli_base/name: other_case/' "$BASE" > "$TMP/other.yaml"
+  ck_run "checkpoint of another case" "$good" "cli_base|other_case" "$TMP/other.yaml"
+else
+  fail "restart: a good checkpoint to damage" "the 3-step run wrote none"
+fi
+
 # --- every shipped case (the reference file included) parses and takes a step
 for c in "$SRC"/cases/*.yaml; do
   n=$(basename "$c" .yaml)

@@ -175,3 +175,48 @@ TEST(Physics, DamBreak3600FrontAgainstMartinMoyce) {
   // resort: measured 22 events in 3.8e7 particle-steps to t* = 3.
   EXPECT_LT(allreduce(static_cast<double>(r.wall_crossings()), MPI_SUM), 1e-5 * r.particle_steps());
 }
+
+// Laminar (Morris) viscosity: a periodic shear wave u = U sin(k y) decays as
+// exp(-nu k^2 t) (Stokes; u.grad u = 0 for this flow). Artificial viscosity
+// off, so nu is the only physical dissipation. The initial profile is exact
+// at the particle rows (one block per row). U is small (rows slide by 0.4 dx
+// in 1 s): at U = 0.1 the sliding square lattice itself dissipates, 5.7% of
+// the amplitude in 1 s with nu = 0, which is not what this test is about.
+// Measured after 1 s: amplitude / exact = 0.9973 (nu = 0.01), 0.9992
+// (nu = 0.02); with nu = 0 the amplitude stays within 0.5%. Tolerance 2%.
+TEST(Physics, LaminarShearWaveDecaysAtViscousRate) {
+  const double L = 1.0, dx = 0.025, U = 0.01, nu = 0.01, k = 2 * std::acos(-1.0) / L, t_end = 1.0;
+  std::ostringstream text;
+  text << "name: shear_wave\n"
+       << "tank: {lower: [0, 0], upper: [1, 1], boundaries: {x_min: periodic, x_max: periodic, y_min: periodic, "
+          "y_max: periodic}}\n"
+       << "gravity: [0, 0]\nfluid: {sound_speed: 10, initial_pressure: zero}\n"
+       << "resolution: {dx: " << dx << "}\nviscosity: {alpha: 0, beta: 0, laminar: " << nu << "}\n"
+       << "time: {end: " << t_end << "}\nblocks:\n";
+  text.precision(17);
+  const int rows = static_cast<int>(std::lround(L / dx));
+  for (int j = 0; j < rows; ++j) {
+    const double y0 = j * dx, yc = (j + 0.5) * dx;
+    text << "  - {shape: rectangle, lower: [0, " << y0 << "], upper: [1, " << y0 + dx << "], velocity: ["
+         << U * std::sin(k * yc) << ", 0]}\n";
+  }
+  sph::mpi::Comm comm;
+  const auto cfg = sph::parse_case(text.str(), "shear_wave.yaml", {});
+  sph::app::Runner r(comm, cfg, quiet());
+  r.initialise();
+  auto amplitude = [&] {
+    double s[2] = {0, 0};
+    const auto& ps = r.particles();
+    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+      s[0] += ps.v[i][0] * std::sin(k * ps.x[i][1]);
+      s[1] += 1;
+    }
+    MPI_Allreduce(MPI_IN_PLACE, s, 2, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+    return 2 * s[0] / s[1];
+  };
+  const double a0 = amplitude();
+  EXPECT_NEAR(a0, U, 1e-3 * U);
+  while (!r.finished()) r.step();
+  const double ratio = amplitude() / a0, exact = std::exp(-nu * k * k * r.time());
+  EXPECT_NEAR(ratio / exact, 1.0, 0.02) << "amplitude ratio " << ratio << ", exact " << exact;
+}
