@@ -33,9 +33,10 @@ splitsph_test(test_checkpoint SOURCES test_checkpoint.cpp mpi_main.cpp LIBS sph_
 splitsph_test(test_decomposition SOURCES test_decomposition.cpp mpi_main.cpp LIBS sph_mpi RANKS 1 2 3 4)
 include(${CMAKE_CURRENT_SOURCE_DIR}/restart_fixtures.cmake)
 add_test(NAME kill_during_checkpoint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_during_checkpoint.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
-set_tests_properties(kill_during_checkpoint PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}")
+set_tests_properties(kill_during_checkpoint PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                     LABELS system)
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
-set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}")
+set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS system)
 splitsph_test(test_physics SOURCES test_physics.cpp mpi_main.cpp LIBS sph_app RANKS 1 2 LABELS slow)
 
 # Same answer on any number of ranks and threads: the dam break with dynamic
@@ -49,17 +50,18 @@ foreach(np 1 2 3 4)
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe $<TARGET_FILE:splitsph>
                    ${SPLITSPH_RANKS_ARGS} --out ${CMAKE_CURRENT_BINARY_DIR}/ranks/np${np})
   set_tests_properties(ranks_run_np${np} PROPERTIES PROCESSORS ${np} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                       FIXTURES_SETUP ranks_np${np} LABELS mpi)
+                       FIXTURES_SETUP ranks_np${np} LABELS "mpi;system")
 endforeach()
 add_test(NAME ranks_run_threads2
          COMMAND $<TARGET_FILE:splitsph> ${SPLITSPH_RANKS_ARGS} --threads 2
                  --out ${CMAKE_CURRENT_BINARY_DIR}/ranks/threads2)
 set_tests_properties(ranks_run_threads2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                     FIXTURES_SETUP ranks_threads2)
+                     FIXTURES_SETUP ranks_threads2 LABELS system)
 foreach(other np2 np3 np4 threads2)
   add_test(NAME ranks_identical_np1_${other}
            COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
                    ${CMAKE_CURRENT_BINARY_DIR}/ranks/np1/snapshots/snapshot_000001.h5
                    ${CMAKE_CURRENT_BINARY_DIR}/ranks/${other}/snapshots/snapshot_000001.h5)
-  set_tests_properties(ranks_identical_np1_${other} PROPERTIES FIXTURES_REQUIRED "ranks_np1;ranks_${other}")
+  set_tests_properties(ranks_identical_np1_${other} PROPERTIES FIXTURES_REQUIRED "ranks_np1;ranks_${other}"
+                       LABELS system)
 endforeach()

@@ -20,7 +20,7 @@ add_test(NAME restart_reference
          COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 1 --oversubscribe $<TARGET_FILE:splitsph>
                  ${SPLITSPH_RESTART_ARGS} --set time.max_steps=2000 --out ${SPLITSPH_RESTART_DIR}/reference)
 set_tests_properties(restart_reference PROPERTIES PROCESSORS 1 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                     FIXTURES_SETUP restart_reference LABELS "mpi;restart")
+                     FIXTURES_SETUP restart_reference LABELS "mpi;restart;system")
 
 foreach(pair 1_1 2_2 2_3 4_1)
   string(REPLACE "_" ";" np "${pair}")
@@ -31,18 +31,18 @@ foreach(pair 1_1 2_2 2_3 4_1)
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np_a} --oversubscribe $<TARGET_FILE:splitsph>
                    ${SPLITSPH_RESTART_ARGS} --set time.max_steps=1000 --out ${dir})
   set_tests_properties(restart_first_${pair} PROPERTIES PROCESSORS ${np_a} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                       FIXTURES_SETUP restart_first_${pair} LABELS "mpi;restart")
+                       FIXTURES_SETUP restart_first_${pair} LABELS "mpi;restart;system")
   add_test(NAME restart_continue_${pair}
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np_b} --oversubscribe $<TARGET_FILE:splitsph>
                    ${SPLITSPH_RESTART_ARGS} --set time.max_steps=2000 --out ${dir}
                    --restart ${dir}/checkpoints/checkpoint_000000.h5)
   set_tests_properties(restart_continue_${pair} PROPERTIES PROCESSORS ${np_b} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
                        FIXTURES_REQUIRED restart_first_${pair} FIXTURES_SETUP restart_continue_${pair}
-                       LABELS "mpi;restart")
+                       LABELS "mpi;restart;system")
   add_test(NAME restart_identical_${pair}
            COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py --no-attrs
                    ${SPLITSPH_RESTART_DIR}/reference/checkpoints/checkpoint_000000.h5
                    ${dir}/checkpoints/checkpoint_000001.h5)
   set_tests_properties(restart_identical_${pair} PROPERTIES
-                       FIXTURES_REQUIRED "restart_reference;restart_continue_${pair}" LABELS restart)
+                       FIXTURES_REQUIRED "restart_reference;restart_continue_${pair}" LABELS "restart;system")
 endforeach()
