@@ -188,7 +188,8 @@ TEST(Physics, LaminarShearWaveDecaysAtViscousRate) {
   const double L = 1.0, dx = 0.025, U = 0.01, nu = 0.01, k = 2 * std::acos(-1.0) / L, t_end = 1.0;
   std::ostringstream text;
   text << "name: shear_wave\n"
-       << "tank: {lower: [0, 0], upper: [1, 1], boundaries: {x_min: periodic, x_max: periodic, y_min: periodic, "
+       << "tank: {lower: [0, 0], upper: [1, 1], boundaries: {x_min: periodic, x_max: periodic, y_min: "
+          "periodic, "
           "y_max: periodic}}\n"
        << "gravity: [0, 0]\nfluid: {sound_speed: 10, initial_pressure: zero}\n"
        << "resolution: {dx: " << dx << "}\nviscosity: {alpha: 0, beta: 0, laminar: " << nu << "}\n"
