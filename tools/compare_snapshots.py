@@ -22,6 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+import runinfo
+
 PROG = "compare_snapshots"
 
 
@@ -31,17 +33,10 @@ def fail(msg):
 
 
 def read(path, id_path):
-    try:
-        import h5py
-    except ImportError:
-        fail("h5py is missing: run with /usr/bin/python3 (Debian's python3-h5py)")
     p = Path(path)
-    if not p.is_file():
-        fail(f"{p}: no such file")
-    try:
-        f = h5py.File(p, "r")
-    except OSError as e:
-        fail(f"{p}: not a readable HDF5 file ({e})")
+    f = runinfo.open_hdf5(p, fail)
+    import h5py  # available: open_hdf5 checked
+
     with f:
         if id_path not in f or not isinstance(f[id_path], h5py.Dataset):
             fail(f"{p}: no dataset {id_path}")

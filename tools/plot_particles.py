@@ -25,6 +25,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import runinfo  # noqa: E402
+
 PROG = "plot_particles"
 FIELDS = {
     "speed": r"speed $|\mathbf{v}|$ [m/s]",
@@ -39,17 +41,9 @@ def fail(msg):
 
 
 def load(path, field):
-    try:
-        import h5py
-    except ImportError:
-        fail("h5py is missing: run with /usr/bin/python3 (Debian's python3-h5py)")
     p = Path(path)
-    if not p.is_file():
-        fail(f"{p}: no such file")
-    try:
-        f = h5py.File(p, "r")
-    except OSError as e:
-        fail(f"{p}: not a readable HDF5 file ({e})")
+    f = runinfo.open_hdf5(p, fail)
+
     with f:
         if "particles" not in f:
             fail(f"{p}: no /particles group (not a splitsph snapshot?)")

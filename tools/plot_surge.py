@@ -17,7 +17,6 @@ when it split particles; initial = final - 3 * particles_split).
 """
 import argparse
 import csv
-import json
 import math
 import sys
 from pathlib import Path
@@ -27,6 +26,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+import runinfo  # noqa: E402
+from runinfo import read_run_json, run_label  # noqa: E402
 
 PROG = "plot_surge"
 COLUMNS = ("time", "t_sqrt_g_over_H0", "Z", "Z_over_Z0")
@@ -41,9 +43,7 @@ def fail(msg):
 
 def load_run(run_dir):
     """(t*, Z/Z0, run.json dict or None) of one run folder."""
-    d = Path(run_dir)
-    if not d.is_dir():
-        fail(f"{d}: not a folder (give the run's output folder, the one with run.json)")
+    d = runinfo.run_dir(run_dir, fail)
     path = d / "probes" / "surge_front.csv"
     if not path.is_file():
         fail(f"{path}: missing (was output.probes.surge_front.enabled true in the case?)")
@@ -55,30 +55,11 @@ def load_run(run_dir):
         fail(f"{path}: expected columns {','.join(COLUMNS)}, got {data.dtype.names}")
     if data.size == 0:
         fail(f"{path}: no rows")
-    info = None
-    rj = d / "run.json"
-    if rj.is_file():
-        try:
-            info = json.loads(rj.read_text())
-        except json.JSONDecodeError as e:
-            print(f"{PROG}: warning: {rj}: not valid JSON ({e}); labelling by folder name", file=sys.stderr)
+    info = read_run_json(d, PROG)
     t = np.asarray(data["t_sqrt_g_over_H0"], dtype=float)
     z = np.asarray(data["Z_over_Z0"], dtype=float)
     order = np.argsort(t, kind="stable")
     return t[order], z[order], info
-
-
-def run_label(run_dir, info):
-    if not info:
-        return Path(run_dir).name
-    final = info.get("final_particles", "?")
-    split = info.get("particles_split") or 0
-    count = f"{final - 3 * split} → {final}" if split and isinstance(final, int) else f"{final}"
-    label = f"{info.get('case', Path(run_dir).name)}, {count} particles"
-    ref = (info.get("parameters") or {}).get("refinement") or {}
-    if ref.get("mode", "none") != "none":
-        label += f", {ref['mode']} (ε {ref.get('epsilon', '?'):.3g}, α {ref.get('alpha', '?'):.3g})"
-    return label
 
 
 def check_square(run_dir, info):

@@ -16,16 +16,17 @@ particles) unless --labels.
 """
 import argparse
 import csv
-import json
 import math
 import sys
-from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+import runinfo  # noqa: E402
+from runinfo import read_run_json, run_label  # noqa: E402
 
 PROG = "plot_water_height"
 PREFIX = "H_at_x="
@@ -37,9 +38,7 @@ def fail(msg):
 
 def load_run(run_dir):
     """(time, {x: H}, run.json or None) of one run folder."""
-    d = Path(run_dir)
-    if not d.is_dir():
-        fail(f"{d}: not a folder (give the run's output folder, the one with run.json)")
+    d = runinfo.run_dir(run_dir, fail)
     path = d / "probes" / "water_height.csv"
     if not path.is_file():
         fail(f"{path}: missing (does the case list output.probes.water_height?)")
@@ -64,27 +63,8 @@ def load_run(run_dir):
         fail(f"{path}: no rows")
     if data.shape[1] != len(header):
         fail(f"{path}: {data.shape[1]} values per row, {len(header)} columns in the header")
-    info = None
-    rj = d / "run.json"
-    if rj.is_file():
-        try:
-            info = json.loads(rj.read_text())
-        except json.JSONDecodeError as e:
-            print(f"{PROG}: warning: {rj}: not valid JSON ({e}); labelling by folder name", file=sys.stderr)
+    info = read_run_json(d, PROG)
     return data[:, 0], {x: data[:, k + 1] for k, x in enumerate(xs)}, info
-
-
-def run_label(run_dir, info):
-    if not info:
-        return Path(run_dir).name
-    final = info.get("final_particles", "?")
-    split = info.get("particles_split") or 0
-    count = f"{final - 3 * split} → {final}" if split and isinstance(final, int) else f"{final}"
-    label = f"{info.get('case', Path(run_dir).name)}, {count} particles"
-    ref = (info.get("parameters") or {}).get("refinement") or {}
-    if ref.get("mode", "none") != "none":
-        label += f", {ref['mode']} (ε {ref.get('epsilon', '?'):.3g}, α {ref.get('alpha', '?'):.3g})"
-    return label
 
 
 def find(xs, x):
