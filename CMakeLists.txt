@@ -36,6 +36,9 @@ target_compile_options(splitsph_options INTERFACE -Wall -Wextra -Wpedantic -Wsha
 # Bitwise reproducibility across rank and thread counts: no FMA contraction
 # that could differ between code paths.
 target_compile_options(splitsph_options INTERFACE -ffp-contract=off)
+# sqrt without the errno branch (no code reads errno after maths; the
+# results are bitwise the same).
+target_compile_options(splitsph_options INTERFACE -fno-math-errno)
 if(SPLITSPH_SANITIZE)
   target_compile_options(splitsph_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(splitsph_options INTERFACE -fsanitize=address,undefined)

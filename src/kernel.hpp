@@ -55,13 +55,19 @@ struct CubicSpline {
     return 0.0;
   }
 
-  /// F(r, h) = (1/r) dW/dr [1/m^(Dim+2)], finite at r = 0.
-  static double F(double r, double h) {
-    const double q = r / h;
-    if (q < 1.0) return norm(h) / (h * h) * (-3.0 + 2.25 * q);
+  /// F(r, h) = (1/r) dW/dr [1/m^(Dim+2)], finite at r = 0. One division by
+  /// h (the pair loops' h_ij differs per pair) and one by r in the outer ring.
+  static double F(double r, double h) { return F_inv(r, 1.0 / h); }
+  /// F with the inverse smoothing length ih = 1/h given (bitwise F(r, h)).
+  static double F_inv(double r, double ih) {
+    const double q = r * ih;
+    double n = sigma() * ih * ih;
+    if constexpr (Dim == 1) n = sigma() * ih;
+    if constexpr (Dim == 3) n *= ih;
+    if (q < 1.0) return n * ih * ih * (-3.0 + 2.25 * q);
     if (q < 2.0) {
       const double t = 2.0 - q;
-      return -norm(h) / h * 0.75 * t * t / r;
+      return -n * ih * 0.75 * t * t / r;
     }
     return 0.0;
   }
