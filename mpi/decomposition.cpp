@@ -70,6 +70,7 @@ std::int64_t BlockDecomposition<Dim>::block_of(const V& x) const {
 
 template <int Dim>
 void BlockDecomposition<Dim>::update_peers() {
+  border_.clear();  // the map changed: update_border recomputes
   std::vector<char> is_peer(static_cast<std::size_t>(size()), 0);
   const std::int64_t n = grid_.count();
   for (std::int64_t k = 0; k < n; ++k) {
@@ -165,9 +166,12 @@ MigrationStats BlockDecomposition<Dim>::migrate_to_owners(ParticleSet<Dim>& ps, 
   std::vector<int> peers = peers_;
   bool need_all = all_peers;
   std::vector<int> owner(ps.n_owned);
-  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+  const auto n_owned = static_cast<std::int64_t>(ps.n_owned);
+  const int me = rank();
+#pragma omp parallel for schedule(static) reduction(|| : need_all)
+  for (std::int64_t i = 0; i < n_owned; ++i) {
     owner[i] = map_[static_cast<std::size_t>(block_of(ps.x[i]))];
-    if (owner[i] != rank() && !std::binary_search(peers.begin(), peers.end(), owner[i])) need_all = true;
+    if (owner[i] != me && !std::binary_search(peers.begin(), peers.end(), owner[i])) need_all = true;
   }
   // A particle that jumped past the neighbouring ranks (or a new map) needs
   // the all-ranks exchange; everyone must agree to take part in it.
@@ -213,7 +217,11 @@ void BlockDecomposition<Dim>::exchange_halo(ParticleSet<Dim>& ps, double range, 
   std::vector<std::pair<int, int>> dest;
   int nimages = 1;
   for (int d = 0; d < Dim; ++d) nimages *= 3;
+  update_border(range);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    // Interior blocks (every block within reach ours, no periodic wrap)
+    // send nothing: only the border blocks' particles are scanned.
+    if (!border_[static_cast<std::size_t>(block_of(ps.x[i]))]) continue;
     dest.clear();
     for (int img = 0; img < nimages; ++img) {
       // Image shift s[d] in {-1, 0, 1} (only on periodic axes).
@@ -296,6 +304,53 @@ void BlockDecomposition<Dim>::exchange_halo(ParticleSet<Dim>& ps, double range, 
   ps.n_halo = halo_.received;
   // Fields not exchanged are not meaningful on halo entries; mark them.
   for (std::size_t k = n0; k < ps.size(); ++k) ps.kind[k] = static_cast<std::uint8_t>(Kind::Fluid);
+}
+
+template <int Dim>
+void BlockDecomposition<Dim>::update_border(double range) {
+  std::array<std::int64_t, Dim> reach;
+  for (int d = 0; d < Dim; ++d)
+    reach[static_cast<std::size_t>(d)] =
+        std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(range / block_size_[d])));
+  if (!border_.empty() && reach == border_reach_) return;
+  border_reach_ = reach;
+  const std::int64_t n = grid_.count();
+  // Another rank's block counts as a border: an owned particle can sit in
+  // one between a migration and the next (a shifting displacement, a wave).
+  border_.assign(static_cast<std::size_t>(n), 1);
+  for (std::int64_t k = 0; k < n; ++k) {
+    if (map_[static_cast<std::size_t>(k)] != rank()) continue;
+    std::array<std::int64_t, Dim> c, off;
+    std::int64_t r = k;
+    for (int d = Dim - 1; d >= 0; --d) {
+      c[static_cast<std::size_t>(d)] = r % grid_.dims[static_cast<std::size_t>(d)];
+      r /= grid_.dims[static_cast<std::size_t>(d)];
+    }
+    for (int d = 0; d < Dim; ++d) off[static_cast<std::size_t>(d)] = -reach[static_cast<std::size_t>(d)];
+    bool border = false;
+    while (!border) {
+      std::int64_t kk = 0;
+      bool inside = true;
+      for (int d = 0; d < Dim; ++d) {
+        const auto D = grid_.dims[static_cast<std::size_t>(d)];
+        const std::int64_t cc = c[static_cast<std::size_t>(d)] + off[static_cast<std::size_t>(d)];
+        if (cc < 0 || cc >= D) {
+          // Outside the grid: a periodic image (a border), or nothing.
+          if (geom_.periodic[static_cast<std::size_t>(d)]) border = true;
+          inside = false;
+          break;
+        }
+        kk = kk * D + cc;
+      }
+      if (inside && map_[static_cast<std::size_t>(kk)] != rank()) border = true;
+      int d = Dim - 1;
+      while (d >= 0 && off[static_cast<std::size_t>(d)] == reach[static_cast<std::size_t>(d)])
+        off[static_cast<std::size_t>(d)] = -reach[static_cast<std::size_t>(d)], --d;
+      if (d < 0) break;
+      ++off[static_cast<std::size_t>(d)];
+    }
+    border_[static_cast<std::size_t>(k)] = border ? 1 : 0;
+  }
 }
 
 template <int Dim>

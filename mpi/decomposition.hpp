@@ -64,6 +64,11 @@ class BlockDecomposition final : public Decomposition<Dim> {
 
  private:
   void update_peers();
+  /// border_[k]: block k is another rank's, or a block within `range` of it
+  /// (in whole blocks per axis) is another rank's or a periodic image: the
+  /// blocks whose particles exchange_halo scans. Cached until the map or the
+  /// reach changes.
+  void update_border(double range);
   MigrationStats migrate_to_owners(ParticleSet<Dim>& ps, bool all_peers);
 
   const Comm& comm_;
@@ -74,6 +79,8 @@ class BlockDecomposition final : public Decomposition<Dim> {
   std::vector<int> peers_;  ///< ranks owning blocks adjacent to ours (symmetric)
   CommPlan<Dim> halo_;
   double range_ = 0;
+  std::vector<char> border_;
+  std::array<std::int64_t, Dim> border_reach_{};
   bool fail_partition_ = false;
 };
 
