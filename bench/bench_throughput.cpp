@@ -1,16 +1,20 @@
 // Throughput of the dam break on one rank: particle-steps per second, the
-// split of step time between phases, and bytes of memory per particle.
-//   bench_throughput [--dx DX] [--steps N] [--threads T] [--repeat R]
-// Prints one line per repeat and the median. Not a test: never run by ctest.
+// split of step time between phases, and bytes of memory per particle,
+// against the bare loop (bench/bare_loop.hpp) of the same column run in the
+// same process, interleaved repeat by repeat.
+//   bench_throughput [--dx DX] [--steps N] [--threads T] [--repeat R] [--no-bare]
+// Prints one line per repeat and the medians. Not a test: never run by ctest.
 #include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
 #include "app/runner.hpp"
+#include "bench/bare_loop.hpp"
 
 int main(int argc, char** argv) {
   sph::mpi::Environment env(argc, argv);
@@ -24,11 +28,13 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps);
   app.add_option("--threads", threads);
   app.add_option("--repeat", repeat);
+  bool no_bare = false;
+  app.add_flag("--no-bare", no_bare, "skip the bare loop");
   std::vector<std::string> sets;
   app.add_option("--set", sets, "extra case overrides key.path=value");
   CLI11_PARSE(app, argc, argv);
 
-  std::vector<double> rates;
+  std::vector<double> rates, bare_rates, ratios;
   for (int rep = 0; rep < repeat; ++rep) {
     sph::app::RunOptions opt;
     opt.quiet = true;
@@ -57,6 +63,16 @@ int main(int argc, char** argv) {
       }
     }
     rates.push_back(rate);
+    if (!no_bare && comm.size() == 1) {
+      // The bare loop on the unrefined column of the same spacing (the
+      // dam break's 25 m square), one thread, the same number of steps.
+      const int side = static_cast<int>(std::lround(25.0 / dx));
+      const auto b = bare::run(side, dx, steps);
+      bare_rates.push_back(b.rate);
+      ratios.push_back(rate / b.rate);
+      std::printf("bare loop: %zu particles  %.3g particle-steps/s  %.1f neighbours/particle  ratio %.3f\n",
+                  b.particles, b.rate, b.pairs_per_particle, rate / b.rate);
+    }
     const auto& t = r.times();
     const double total = t.neighbour + t.pairs + t.integration + t.halo + t.migration + t.output + t.probes +
                          t.refine + t.rebalance;
@@ -75,8 +91,15 @@ int main(int argc, char** argv) {
           static_cast<unsigned long long>(r.particles_split()),
           static_cast<unsigned long long>(r.rebalances()), static_cast<double>(ru.ru_maxrss) * 1024.0 / n);
   }
-  std::sort(rates.begin(), rates.end());
-  if (comm.root())
-    std::printf("median %.4g particle-steps/s per rank over %d repeats\n", rates[rates.size() / 2], repeat);
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  };
+  if (comm.root()) {
+    std::printf("median %.4g particle-steps/s per rank over %d repeats\n", median(rates), repeat);
+    if (!bare_rates.empty())
+      std::printf("median bare loop %.4g particle-steps/s; median ratio %.3f\n", median(bare_rates),
+                  median(ratios));
+  }
   return 0;
 }

@@ -1,0 +1,29 @@
+// The bare loop: the plain scalar gather loop of splitsph's unrefined 2D
+// physics, written as directly as possible, as the baseline a code's
+// throughput is compared with (bench/bench_throughput reports the ratio).
+//
+// Same physics as the dam break: cubic spline (h = 1.3 dx), continuity,
+// momentum with p/rho^2 terms, Monaghan's artificial viscosity (alpha 0.1),
+// Tait (gamma 7, M = 0.1 of sqrt(2 g H)), kick-drift-kick with one force
+// evaluation per step, CFL dt. Neighbours: cells of 2h rebuilt every step
+// by a counting sort with the fields copied into cell order, 3x3 cells.
+// No walls, no halo, no outputs: an H x H column at rest in free space.
+#pragma once
+
+#include <cstddef>
+
+namespace bare {
+
+struct Result {
+  std::size_t particles = 0;
+  int steps = 0;
+  double seconds = 0;             ///< wall time of the steps (set-up excluded)
+  double rate = 0;                ///< particle-steps per second
+  double pairs_per_particle = 0;  ///< true neighbours per particle (last step)
+  double checksum = 0;            ///< sum of |a|: keeps the loop from being optimised away
+};
+
+/// Runs `steps` steps of an n x n column at spacing dx.
+Result run(int n, double dx, int steps);
+
+}  // namespace bare
