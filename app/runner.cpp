@@ -168,6 +168,7 @@ Runner::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions& o
     blocks *= std::max(1.0, std::ceil((geo.upper[d] - geo.lower[d]) / (geo.min_cell * geo.block_cells)));
   check_memory(comm, cfg, blocks);
   decomp_ = std::make_unique<mpi::BlockDecomposition<Dim>>(comm, geo);
+  ps_.set_optional(phys_.diffusion == Diffusion::Antuono, phys_.shift_A > 0);
   omp_set_num_threads(std::max(1, opt.threads));
 }
 
@@ -189,6 +190,7 @@ void Runner::initialise() {
   global_particles_ = decomp_->sum(static_cast<std::uint64_t>(ps_.n_owned));
   if (global_particles_ == 0) throw ConfigError(cfg_.file + ": blocks: the scene has no particles");
   for (std::size_t i = 0; i < ps_.n_owned; ++i) ps_.p[i] = eos_.pressure(ps_.rho[i]);
+  update_cell_size();
   evaluate();  // a^0, drho^0 and the first dt
   ps_.drop_copies();
   dt_ = dt_next_;
@@ -259,14 +261,34 @@ void Runner::gather_neighbours(double halo_range, unsigned uses, double* halo_se
     double unused = 0;
     ScopedTimer t(halo_seconds ? *halo_seconds : unused);
     decomp_->exchange_halo(ps_, halo_range, uses);
-    for (std::size_t k = ps_.n_owned; k < ps_.n_local(); ++k) ps_.p[k] = eos_.pressure(ps_.rho[k]);
+    const auto n0 = static_cast<std::int64_t>(ps_.n_owned), n1 = static_cast<std::int64_t>(ps_.n_local());
+#pragma omp parallel for schedule(static)
+    for (std::int64_t k = n0; k < n1; ++k) ps_.p[k] = eos_.pressure(ps_.rho[k]);
     add_wall_ghosts(ps_, walls_, range_, eos_, g_);
   }
   {
     double unused = 0;
     ScopedTimer t(cell_seconds ? *cell_seconds : unused);
-    cells_.build(ps_.x, ps_.id, ps_.size(), decomp_->origin(), decomp_->cell_size());
+    cells_.build(ps_.x, ps_.id, ps_.h, ps_.size(), decomp_->origin(), cell_size_);
   }
+  // The halo and the ghosts reach 2 h_max of the case (range_): a larger h
+  // would miss neighbours on other ranks. The cell list itself is exact for
+  // any h (its queries use the h it holds).
+  if (cells_.h_max() > h_max_ * (1 + 1e-12))
+    throw std::logic_error("a smoothing length of " + std::to_string(cells_.h_max()) +
+                           " m exceeds the case's h_max = " + std::to_string(h_max_) +
+                           " m, on which the halo width is based");
+}
+
+void Runner::update_cell_size() {
+  double lo = std::numeric_limits<double>::infinity(), hi = 0;
+  for (std::size_t i = 0; i < ps_.n_owned; ++i) {
+    lo = std::min(lo, ps_.h[i]);
+    hi = std::max(hi, ps_.h[i]);
+  }
+  lo = decomp_->min(lo);
+  hi = decomp_->max(hi);
+  if (hi > 0) cell_size_ = CellList<Dim>::default_cell_size(lo, hi);
 }
 
 void Runner::evaluate() {
@@ -322,7 +344,9 @@ void Runner::step() {
       // Particle shifting: the positions move by the evaluation's dr (v, rho
       // unchanged: momentum is untouched); the drift of the next step starts
       // from there.
-      for (std::size_t i = 0; i < ps_.n_owned; ++i) ps_.x[i] += ps_.shift[i];
+      const auto n = static_cast<std::int64_t>(ps_.n_owned);
+#pragma omp parallel for schedule(static)
+      for (std::int64_t i = 0; i < n; ++i) ps_.x[i] += ps_.shift[i];
       Integrator<Dim>::wrap_periodic(ps_, walls_);
     }
   }
@@ -406,6 +430,7 @@ void Runner::refine_wave() {
     decomp_->sum(std::span<std::uint64_t>(counts, 2));
     particles_split_ += counts[0];
     refused_wall_ += counts[1];
+    if (counts[0] > 0) update_cell_size();  // the daughters' h
   }
   if (counts[0] > 0) {
     // dt_ was limited by the parents' h at the last evaluation; the
@@ -770,6 +795,7 @@ void Runner::restore(const std::string& checkpoint) {
   refine_seconds_before_ = st.refine_seconds;
   rebalance_seconds_before_ = st.rebalance_seconds;
   global_particles_ = decomp_->sum(static_cast<std::uint64_t>(ps_.n_owned));
+  update_cell_size();
   imbalance_ = decomp_->imbalance(ps_);
   if (opt_.write_outputs) {
     if (comm_.root()) {

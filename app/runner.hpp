@@ -102,7 +102,11 @@ class Runner {
   /// copies, wall ghosts, cell list: the neighbours of the owned particles.
   /// The phases' seconds go to the given counters (nullptr: the caller's).
   void gather_neighbours(double halo_range, unsigned uses, double* halo_seconds, double* cell_seconds);
-  void evaluate();     ///< gather_neighbours, pair loop; sets dt_next_
+  void evaluate();  ///< gather_neighbours, pair loop; sets dt_next_
+  /// The cell list's cell size from the global smallest and largest h of the
+  /// owned particles (CellList::default_cell_size): the same on every rank
+  /// and after a restart. Called whenever h can have changed.
+  void update_cell_size();
   void refine_wave();  ///< refinement criterion, splits, then a rebalance if the load moved
   void rebalance(bool force);
   void write_diagnostics();
@@ -125,6 +129,7 @@ class Runner {
   Walls<Dim> walls_;
   V g_;
   double h_max_ = 0, range_ = 0;
+  double cell_size_ = 1;  ///< update_cell_size()
   /// The run uses the decomposition through its interface (src/decomposition.hpp);
   /// only the constructor names the implementation (mpi::BlockDecomposition).
   std::unique_ptr<Decomposition<Dim>> decomp_;

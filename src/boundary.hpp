@@ -25,6 +25,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <vector>
 
@@ -67,37 +68,55 @@ void wrap_periodic(Vec<Dim>& x, const Walls<Dim>& w) {
 }
 
 /// Appends mirror ghosts of every entry [0, n_local()) within `range` of a
-/// wall (range = support radius 2 h_max). Entries must have p set.
+/// wall (range = support radius 2 h_max). Entries must have p set. The
+/// ghosts of entry j follow those of j - 1 (the order of a serial append),
+/// made by two threaded passes: count per entry, then fill.
 template <int Dim>
 void add_wall_ghosts(ParticleSet<Dim>& ps, const Walls<Dim>& walls, double range, const TaitEos& eos,
                      const Vec<Dim>& g, bool mirror_gradient = false) {
   using V = Vec<Dim>;
   const std::size_t n = ps.n_local();
   ps.resize(n);
-  for (std::size_t j = 0; j < n; ++j) {
-    // Walls this entry is near, at most one per axis.
-    std::array<int, Dim> side;
-    int near = 0;
+  // The walls entry j is near (at most one per axis) as a mask of sides:
+  // bit d set with side[d]; the ghosts are the non-empty subsets of them.
+  auto near_walls = [&](std::size_t j, std::array<int, Dim>& side) {
+    unsigned axes = 0;
     for (int d = 0; d < Dim; ++d) {
       side[d] = -1;
       for (int s = 0; s < 2; ++s)
         if (walls.is_wall(d, s) && walls.distance(ps.x[j], d, s) < range) side[d] = s;
-      if (side[d] >= 0) ++near;
+      if (side[d] >= 0) axes |= 1u << d;
     }
-    if (near == 0) continue;
-    // Every non-empty subset of the near walls.
+    return axes;
+  };
+  // first[j]: index of entry j's first ghost, minus n. The calling thread's
+  // scratch, shared by reference with the team (no allocation per step).
+  thread_local std::vector<std::uint32_t> scratch;
+  std::vector<std::uint32_t>& first = scratch;
+  first.resize(n + 1);
+  const auto nn = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t j = 0; j < nn; ++j) {
+    std::array<int, Dim> side;
+    const unsigned axes = near_walls(static_cast<std::size_t>(j), side);
+    first[static_cast<std::size_t>(j) + 1] = (1u << std::popcount(axes)) - 1;  // non-empty subsets
+  }
+  first[0] = 0;
+  for (std::size_t j = 0; j < n; ++j) first[j + 1] += first[j];
+  if (first[n] == 0) return;
+  ps.resize(n + first[n]);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t jj = 0; jj < nn; ++jj) {
+    const auto j = static_cast<std::size_t>(jj);
+    if (first[j + 1] == first[j]) continue;
+    std::array<int, Dim> side;
+    const unsigned axes = near_walls(j, side);
+    std::size_t k = n + first[j];
     for (unsigned mask = 1; mask < (1u << Dim); ++mask) {
-      bool ok = true;
+      if ((mask & axes) != mask) continue;
       unsigned code = 0;
-      for (int d = 0; d < Dim; ++d) {
-        if (!(mask & (1u << d))) continue;
-        if (side[d] < 0) {
-          ok = false;
-          break;
-        }
-        code |= 1u << (2 * d + side[d]);
-      }
-      if (!ok) continue;
+      for (int d = 0; d < Dim; ++d)
+        if (mask & (1u << d)) code |= 1u << (2 * d + side[d]);
       V xg = ps.x[j];
       V vg = ps.v[j];
       V vv = ps.v[j];
@@ -111,10 +130,10 @@ void add_wall_ghosts(ParticleSet<Dim>& ps, const Walls<Dim>& walls, double range
           vv[d] = -vv[d];
       }
       const double pg = ps.p[j] + ps.rho[j] * g.dot(xg - ps.x[j]);
+      ps.copy_entry(j, k);
       // Density gradient (Antuono's diffusion): the ghost's density is the
       // hydrostatic part continued and the rest mirrored, so its gradient is
       // G_H + R (grad_j - G_H), G_H = rho_j g / c_j^2, R the reflection.
-      const std::size_t k = ps.append_copy(j);
       if (mirror_gradient) {
         const double cj = eos.sound_speed(ps.rho[j]);
         const V gh = (ps.rho[j] / (cj * cj)) * g;
@@ -130,6 +149,7 @@ void add_wall_ghosts(ParticleSet<Dim>& ps, const Walls<Dim>& walls, double range
       ps.p[k] = pg;
       ps.rho[k] = eos.density(pg);
       ps.kind[k] = static_cast<std::uint8_t>(Kind::WallGhost);
+      ++k;
     }
   }
 }

@@ -1,11 +1,19 @@
 // Cell-linked list on a global grid for the gather-style pair loops.
 //
-// Cells are boxes with sides `cell_size` >= 2 h_max on a grid anchored at a
-// global origin, so a particle's cell does not depend on the decomposition.
-// Entries are sorted by (cell, id): every particle then sees its neighbours
-// in the same order on any number of ranks, and its sums are bitwise equal.
-// Mixed smoothing lengths are correct as long as cell_size >= 2 max_j h_ij,
-// i.e. >= 2 h_max over the particles present (the caller's precondition).
+// Cells are boxes of side `cell_size` on a grid anchored at a global origin,
+// so a particle's cell does not depend on the decomposition. Entries are
+// sorted by (cell, id); a query visits the cells that meet a ball, axis by
+// axis, and reads each row of cells along the last axis as one contiguous
+// range of entries, rows in lexicographic order. Every particle therefore
+// sees its neighbours in (cell, id) order on any number of ranks and threads,
+// and its sums are bitwise equal, whatever the query radius.
+//
+// The cell size is free (it sets only how tight the candidate set is: small
+// cells, more rows per query). Exactness with mixed smoothing lengths comes
+// from the query radius: a neighbour j of i has r_ij < h_i + h_j, and h_j is
+// bounded by h_bound(x_i), the largest h in a box of "coarse" cells around
+// x_i that holds every entry within 2 h_max of x_i (src: build_h_bound). A
+// daughter among daughters then searches 2 h_d, not h_d + h_max.
 #pragma once
 
 #include <algorithm>
@@ -27,33 +35,78 @@ class CellList {
   /// Largest |cell coordinate| accepted (2^40 cells per axis).
   static constexpr double kMaxCoord = 0x1p40;
 
-  /// Sorts the entries [0, n) of x (with their ids) into cells.
-  void build(const std::vector<V>& x, const std::vector<std::uint64_t>& id, std::size_t n, const V& origin,
-             const V& cell_size) {
-    for (int d = 0; d < Dim; ++d) {
-      if (!(cell_size[d] > 0)) throw std::invalid_argument("CellList::build: cell_size must be > 0");
-      inv_[d] = 1.0 / cell_size[d];
-    }
+  /// The cell size the runner uses: h for one smoothing length (a query of
+  /// 2 h then spans 5 x 5 cells: 2.0 candidates per neighbour, measured in
+  /// tests/test_cell_list.cpp), h_min / 2 for mixed ones (a level-0 particle
+  /// beside level-3 daughters tests 2.3 per neighbour, 2.9 with h_min), but
+  /// no smaller than h_max / 8 so that the number of cells stays bounded when
+  /// a few small particles sit in a large coarse domain. A hair (1e-6)
+  /// above, so that R / s = 2 h / s is not an integer: the rounding slack of
+  /// a stencil would add a row. Unrefined throughput is the same within 3 %
+  /// for cells of h, 2h/3 and h/2 (bench_throughput, 230,400 particles).
+  static double default_cell_size(double h_min, double h_max) {
+    const double f = h_min < h_max ? 0.5 : 1.0;
+    return f * std::max(h_min, 0.25 * h_max) * (1 + 1e-6);
+  }
+
+  /// Sorts the entries [0, n) of x (with their ids and smoothing lengths h)
+  /// into cells of side cell_size.
+  void build(const std::vector<V>& x, const std::vector<std::uint64_t>& id, const std::vector<double>& h,
+             std::size_t n, const V& origin, double cell_size) {
+    if (!(cell_size > 0) || !std::isfinite(cell_size))
+      throw std::invalid_argument("CellList::build: cell_size must be > 0 and finite");
+    size_ = cell_size;
+    inv_ = 1.0 / cell_size;
     origin_ = origin;
-    coord_.resize(n);
+    h_max_ = 0;
     for (int d = 0; d < Dim; ++d) {
       lo_[d] = std::numeric_limits<std::int64_t>::max();
       hi_[d] = std::numeric_limits<std::int64_t>::min();
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      for (int d = 0; d < Dim; ++d) {
-        // A float-to-integer cast of a non-finite or huge value is undefined:
-        // refuse it (the runner's blow-up check stops a NaN state before).
-        const double f = std::floor((x[i][d] - origin[d]) * inv_[d]);
-        if (!(std::abs(f) < kMaxCoord))
-          throw std::domain_error("CellList::build: entry " + std::to_string(i) + " (id " +
-                                  std::to_string(id[i]) + ") has coordinate " + std::to_string(x[i][d]) +
-                                  " on axis " + std::to_string(d) + ", outside the cell grid");
-        const auto c = static_cast<std::int64_t>(f);
-        coord_[i][d] = c;
-        lo_[d] = std::min(lo_[d], c);
-        hi_[d] = std::max(hi_[d], c);
+    // Cell coordinates and the bounding box, threaded; the first bad entry
+    // (non-positive h, a coordinate off the grid) is reported after.
+    const auto nn = static_cast<std::int64_t>(n);
+    std::int64_t bad = nn;
+    double hmax = 0;
+#pragma omp parallel reduction(min : bad) reduction(max : hmax)
+    {
+      IVec<Dim> lo = IVec<Dim>::Constant(std::numeric_limits<std::int64_t>::max());
+      IVec<Dim> hi = IVec<Dim>::Constant(std::numeric_limits<std::int64_t>::min());
+#pragma omp for schedule(static) nowait
+      for (std::int64_t i = 0; i < nn; ++i) {
+        const auto u = static_cast<std::size_t>(i);
+        bool ok = h[u] > 0 && std::isfinite(h[u]);
+        hmax = std::max(hmax, ok ? h[u] : 0.0);
+        for (int d = 0; d < Dim; ++d) {
+          // A float-to-integer cast of a non-finite or huge value is
+          // undefined: refuse it (the runner's blow-up check stops a NaN
+          // state before).
+          const double f = std::floor((x[u][d] - origin[d]) * inv_);
+          const bool on_grid = std::abs(f) < kMaxCoord;
+          ok = ok && on_grid;
+          const auto c = on_grid ? static_cast<std::int64_t>(f) : 0;
+          lo[d] = std::min(lo[d], c);
+          hi[d] = std::max(hi[d], c);
+        }
+        if (!ok) bad = std::min(bad, i);
       }
+#pragma omp critical(cell_list_box)
+      {
+        lo_ = lo_.cwiseMin(lo);
+        hi_ = hi_.cwiseMax(hi);
+      }
+    }
+    h_max_ = hmax;
+    if (bad < nn) {
+      const auto i = static_cast<std::size_t>(bad);
+      if (!(h[i] > 0) || !std::isfinite(h[i]))
+        throw std::domain_error("CellList::build: entry " + std::to_string(i) + " (id " +
+                                std::to_string(id[i]) + ") has smoothing length " + std::to_string(h[i]));
+      int d = 0;
+      while (d + 1 < Dim && std::abs(std::floor((x[i][d] - origin[d]) * inv_)) < kMaxCoord) ++d;
+      throw std::domain_error("CellList::build: entry " + std::to_string(i) + " (id " +
+                              std::to_string(id[i]) + ") has coordinate " + std::to_string(x[i][d]) +
+                              " on axis " + std::to_string(d) + ", outside the cell grid");
     }
     std::uint64_t ncells = 1;
     for (int d = 0; d < Dim; ++d) {
@@ -61,31 +114,52 @@ class CellList {
         lo_[d] = 0;
         hi_[d] = 0;
       }
-      // One empty layer around the box: stencils never leave the grid.
-      lo_[d] -= 1;
-      hi_[d] += 1;
       ext_[d] = hi_[d] - lo_[d] + 1;
       if (static_cast<double>(ncells) * static_cast<double>(ext_[d]) > 0x1p62)
         throw std::domain_error("CellList::build: the entries span more than 2^62 cells");
       ncells *= static_cast<std::uint64_t>(ext_[d]);
     }
     key_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) key_[i] = linear(coord_[i]);
+#pragma omp parallel for schedule(static)
+    for (std::int64_t i = 0; i < nn; ++i)
+      key_[static_cast<std::size_t>(i)] = linear(cell_of(x[static_cast<std::size_t>(i)]));
     order_.resize(n);
-    dense_ = ncells <= 8 * n + 4096;
+    dense_ = ncells <= 4 * n + 4096;
     if (dense_) {
       // Counting sort by cell (stable), then by id inside each cell.
+      // start_[c + 1] counts, then ends; filling backwards (stable: entries
+      // of a cell in input order) leaves start_[c] at the cell's beginning.
       start_.assign(ncells + 1, 0);
       for (std::size_t i = 0; i < n; ++i) ++start_[key_[i] + 1];
       for (std::uint64_t c = 0; c < ncells; ++c) start_[c + 1] += start_[c];
-      std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-      for (std::size_t i = 0; i < n; ++i) order_[fill[key_[i]]++] = static_cast<std::uint32_t>(i);
-      for (std::uint64_t c = 0; c < ncells; ++c) {
-        auto b = order_.begin() + start_[c], e = order_.begin() + start_[c + 1];
-        if (e - b > 1) std::sort(b, e, [&](std::uint32_t a, std::uint32_t bb) { return id[a] < id[bb]; });
+      for (std::size_t i = n; i-- > 0;) order_[--start_[key_[i] + 1]] = static_cast<std::uint32_t>(i);
+      // Now start_[c + 1] is cell c's beginning: shift back by one.
+      for (std::uint64_t c = 0; c < ncells; ++c) start_[c] = start_[c + 1];
+      start_[ncells] = static_cast<std::uint32_t>(n);
+      const auto nc = static_cast<std::int64_t>(ncells);
+#pragma omp parallel for schedule(dynamic, 4096)
+      for (std::int64_t c = 0; c < nc; ++c) {
+        const auto cu = static_cast<std::size_t>(c);
+        std::uint32_t* b = order_.data() + start_[cu];
+        std::uint32_t* e = order_.data() + start_[cu + 1];
+        if (e - b <= 1) continue;
+        if (e - b > 32) {
+          std::sort(b, e, [&](std::uint32_t a, std::uint32_t bb) { return id[a] < id[bb]; });
+          continue;
+        }
+        // Insertion sort by id: a cell holds a few entries.
+        for (std::uint32_t* p = b + 1; p < e; ++p) {
+          const std::uint32_t v = *p;
+          std::uint32_t* q = p;
+          while (q > b && id[*(q - 1)] > id[v]) {
+            *q = *(q - 1);
+            --q;
+          }
+          *q = v;
+        }
       }
     } else {
-      // Far-flung particles: sort by (cell, id) and look cells up by bisection.
+      // Far-flung particles: sort by (cell, id) and find rows by bisection.
       for (std::size_t i = 0; i < n; ++i) order_[i] = static_cast<std::uint32_t>(i);
       std::sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) {
         return key_[a] != key_[b] ? key_[a] < key_[b] : id[a] < id[b];
@@ -93,47 +167,124 @@ class CellList {
       sorted_keys_.resize(n);
       for (std::size_t k = 0; k < n; ++k) sorted_keys_[k] = key_[order_[k]];
     }
+    build_h_bound(x, h, n);
   }
 
   /// Entries in (cell, id) order: order()[k] is an index into the input arrays.
   const std::vector<std::uint32_t>& order() const { return order_; }
 
-  /// Calls f(j) for every entry j in the 3^Dim cells around entry i's cell,
-  /// in the fixed global order (stencil offsets lexicographic, then id).
-  template <class F>
-  void for_each_candidate(std::size_t i, F&& f) const {
-    for_each_stencil_cell(coord_[i], [&](std::uint32_t b, std::uint32_t e) {
-      for (std::uint32_t k = b; k < e; ++k) f(order_[k]);
-    });
-  }
+  /// Largest smoothing length of the entries.
+  double h_max() const { return h_max_; }
+  double cell_size() const { return size_; }
 
-  /// Calls f(begin, end) with the range in order() of each stencil cell.
-  template <class F>
-  void for_each_stencil_cell(const IVec<Dim>& c, F&& f) const {
-    IVec<Dim> off = IVec<Dim>::Constant(-1);
-    while (true) {
-      const IVec<Dim> cc = c + off;
-      const std::uint64_t key = linear(cc);
-      std::uint32_t b = 0, e = 0;
-      if (dense_) {
-        b = start_[key];
-        e = start_[key + 1];
-      } else {
-        auto lo = std::lower_bound(sorted_keys_.begin(), sorted_keys_.end(), key);
-        auto hi = std::upper_bound(lo, sorted_keys_.end(), key);
-        b = static_cast<std::uint32_t>(lo - sorted_keys_.begin());
-        e = static_cast<std::uint32_t>(hi - sorted_keys_.begin());
-      }
-      if (e > b) f(b, e);
-      int d = Dim - 1;  // last axis fastest: offsets in lexicographic order
-      while (d >= 0 && off[d] == 1) off[d--] = -1;
-      if (d < 0) break;
-      ++off[d];
+  /// An upper bound of h_j over every entry j closer than 2 h_max to x.
+  double h_bound(const V& x) const {
+    if (hbound_.size() == 1) return hbound_[0];  // one h everywhere, or far-flung entries
+    std::uint64_t q = 0;
+    for (int d = 0; d < Dim; ++d) {
+      const double f = std::floor((x[d] - origin_[d]) * inv_);
+      const double rel = std::clamp(f - static_cast<double>(lo_[d]), 0.0, static_cast<double>(ext_[d] - 1));
+      const auto c = static_cast<std::int64_t>(rel) / coarse_;
+      q = q * static_cast<std::uint64_t>(cext_[d]) + static_cast<std::uint64_t>(c);
     }
+    return hbound_[q];
   }
 
-  const IVec<Dim>& coord(std::size_t i) const { return coord_[i]; }
+  /// Calls f(begin, end) for ranges of order() that hold every entry closer
+  /// than R to x (and some farther), in ascending order, each entry once.
+  template <class F>
+  void for_each_range(const V& x, double R, F&& f) const {
+    if (order_.empty() || !(R > 0)) return;
+    // Inflated by a relative 1e-12 (and by a cell's rounding): the caller's
+    // test r^2 < R^2 decides, a range a hair too wide costs nothing.
+    const double r2 = R * R * (1.0 + 1e-12);
+    IVec<Dim> c;
+    rows<0>(x, r2, c, f);
+  }
+
+  /// A range [b, e) of order() positions.
+  struct Range {
+    std::uint32_t b, e;
+  };
+  /// The ranges of for_each_range, into out (cleared first).
+  void ranges(const V& x, double R, std::vector<Range>& out) const {
+    out.clear();
+    for_each_range(x, R, [&](std::uint32_t b, std::uint32_t e) { out.push_back({b, e}); });
+  }
+
+  /// The rows of the cells within distance R of the box of a cell (the gap
+  /// to a cell at offset o along an axis is (|o| - 1) s): the offsets of the
+  /// rows (axes 0 .. Dim-2) and the half-width of each along the last axis.
+  /// Independent of the cell: computed once per distinct R (few, one per
+  /// pair of levels), applied to a cell by ranges_of. The pair loop's way:
+  /// one stencil, one ranges_of per cell for all its particles.
+  struct Stencil {
+    double R = -1;
+    std::vector<IVec<Dim>> row;      ///< offset of the row (last component 0)
+    std::vector<std::int64_t> half;  ///< cells on each side along the last axis
+  };
+  void make_stencil(double R, Stencil& st) const {
+    st.R = R;
+    st.row.clear();
+    st.half.clear();
+    if (!(R > 0)) return;
+    IVec<Dim> off = IVec<Dim>::Zero();
+    stencil_rows<0>(R * R * (1.0 + 1e-12), off, st);
+  }
+  /// The ranges of order() holding every entry closer than st.R to any
+  /// point of cell c, rows in ascending order, into out (capacity >=
+  /// st.row.size()). Returns their number.
+  int ranges_of(const IVec<Dim>& c, const Stencil& st, Range* out) const {
+    int n = 0;
+    const std::size_t rows = st.row.size();
+    for (std::size_t r = 0; r < rows; ++r) {
+      IVec<Dim> cc = c + st.row[r];
+      bool inside = true;
+      for (int d = 0; d + 1 < Dim; ++d) inside = inside && cc[d] >= lo_[d] && cc[d] <= hi_[d];
+      if (!inside) continue;
+      const std::int64_t a = std::max(lo_[Dim - 1], c[Dim - 1] - st.half[r]);
+      const std::int64_t b = std::min(hi_[Dim - 1], c[Dim - 1] + st.half[r]);
+      if (a > b) continue;
+      cc[Dim - 1] = a;
+      const std::uint64_t k0 = linear(cc);
+      const std::uint64_t k1 = k0 + static_cast<std::uint64_t>(b - a);
+      std::uint32_t e0 = 0, e1 = 0;
+      if (dense_) {
+        e0 = start_[k0];
+        e1 = start_[k1 + 1];
+      } else {
+        e0 = static_cast<std::uint32_t>(std::lower_bound(sorted_keys_.begin(), sorted_keys_.end(), k0) -
+                                        sorted_keys_.begin());
+        e1 = static_cast<std::uint32_t>(std::upper_bound(sorted_keys_.begin() + e0, sorted_keys_.end(), k1) -
+                                        sorted_keys_.begin());
+      }
+      if (e1 > e0) out[n++] = {e0, e1};
+    }
+    return n;
+  }
+
+  /// Calls f(j) for every candidate neighbour entry j of entry i (all j with
+  /// |x_i - x_j| < h_i + h_j, and some more), in (cell, id) order: the
+  /// candidates the pair loop tests (its cell stencil of R = h_i + h_bound).
+  template <class F>
+  void for_each_candidate(const std::vector<V>& x, const std::vector<double>& h, std::size_t i, F&& f) const {
+    Stencil st;
+    make_stencil(h[i] + h_bound(x[i]), st);
+    std::vector<Range> r(st.row.size());
+    const int n = ranges_of(cell_of(x[i]), st, r.data());
+    for (int q = 0; q < n; ++q)
+      for (std::uint32_t k = r[static_cast<std::size_t>(q)].b; k < r[static_cast<std::size_t>(q)].e; ++k)
+        f(order_[k]);
+  }
+
+  /// The cell of a position (the one build() gives an entry there).
+  IVec<Dim> cell_of(const V& x) const {
+    IVec<Dim> c;
+    for (int d = 0; d < Dim; ++d) c[d] = static_cast<std::int64_t>(std::floor((x[d] - origin_[d]) * inv_));
+    return c;
+  }
   std::size_t size() const { return order_.size(); }
+  bool dense() const { return dense_; }
 
  private:
   std::uint64_t linear(const IVec<Dim>& c) const {
@@ -143,14 +294,129 @@ class CellList {
     return k;
   }
 
-  V inv_ = V::Ones();
+  /// Cells of axis D that meet the ball (remaining squared radius r2 after
+  /// the distances along axes < D), clipped to the grid.
+  template <int D, class F>
+  void rows(const V& x, double r2, IVec<Dim>& c, F& f) const {
+    const double r = std::sqrt(r2);
+    const double u = (x[D] - origin_[D]) * inv_;
+    // 1e-9 of a cell of slack against the rounding of u (the entries' cells
+    // were computed as floor((x_j - origin) / size), not from this sum).
+    const double lo_f = std::floor(u - r * inv_ - 1e-9), hi_f = std::floor(u + r * inv_ + 1e-9);
+    if (hi_f < static_cast<double>(lo_[D]) || lo_f > static_cast<double>(hi_[D])) return;
+    const std::int64_t a = std::max(lo_[D], static_cast<std::int64_t>(std::max(lo_f, -kMaxCoord)));
+    const std::int64_t b = std::min(hi_[D], static_cast<std::int64_t>(std::min(hi_f, kMaxCoord)));
+    if constexpr (D == Dim - 1) {
+      c[D] = a;
+      const std::uint64_t k0 = linear(c);
+      const std::uint64_t k1 = k0 + static_cast<std::uint64_t>(b - a);  // last axis: consecutive keys
+      std::uint32_t e0 = 0, e1 = 0;
+      if (dense_) {
+        e0 = start_[k0];
+        e1 = start_[k1 + 1];
+      } else {
+        e0 = static_cast<std::uint32_t>(std::lower_bound(sorted_keys_.begin(), sorted_keys_.end(), k0) -
+                                        sorted_keys_.begin());
+        e1 = static_cast<std::uint32_t>(std::upper_bound(sorted_keys_.begin() + e0, sorted_keys_.end(), k1) -
+                                        sorted_keys_.begin());
+      }
+      if (e1 > e0) f(e0, e1);
+    } else {
+      for (std::int64_t cd = a; cd <= b; ++cd) {
+        // Distance from x to the slab of cell cd along this axis.
+        const double s0 = origin_[D] + static_cast<double>(cd) * size_;
+        const double dd = std::max({0.0, s0 - x[D], x[D] - (s0 + size_)}) * (1.0 - 1e-9);
+        const double rem = r2 - dd * dd;
+        if (rem < 0) continue;
+        c[D] = cd;
+        rows<D + 1>(x, rem, c, f);
+      }
+    }
+  }
+
+  template <int D>
+  void stencil_rows(double r2, IVec<Dim>& off, Stencil& st) const {
+    const double reach = std::sqrt(r2) * inv_ * (1.0 + 1e-9);
+    const auto K = static_cast<std::int64_t>(std::min(std::ceil(reach), kMaxCoord));
+    if constexpr (D == Dim - 1) {
+      off[D] = 0;
+      st.row.push_back(off);
+      st.half.push_back(K);
+    } else {
+      for (std::int64_t o = -K; o <= K; ++o) {
+        const double gap =
+            static_cast<double>(std::max<std::int64_t>(0, std::abs(o) - 1)) * size_ * (1.0 - 1e-9);
+        const double rem = r2 - gap * gap;
+        if (rem <= 0) continue;
+        off[D] = o;
+        stencil_rows<D + 1>(rem, off, st);
+      }
+    }
+  }
+
+  /// Coarse cells of coarse_^Dim cells (side >= h_max / 2): the largest h
+  /// in each, dilated by reach_ coarse cells per axis (reach_ * side >=
+  /// 2 h_max), so a bound covers at most 2.5 h_max beyond its own cell.
+  void build_h_bound(const std::vector<V>& x, const std::vector<double>& h, std::size_t n) {
+    const double side = std::max(size_, 0.5 * h_max_);
+    coarse_ = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(side * inv_ * (1 - 1e-12))));
+    reach_ = std::max<std::int64_t>(
+        1, static_cast<std::int64_t>(
+               std::ceil(2.0 * h_max_ * inv_ / static_cast<double>(coarse_) * (1 + 1e-12))));
+    std::uint64_t nc = 1;
+    for (int d = 0; d < Dim; ++d) {
+      cext_[d] = (ext_[d] - 1) / coarse_ + 1;
+      nc *= static_cast<std::uint64_t>(cext_[d]);
+    }
+    double h_min = h_max_;
+    for (std::size_t i = 0; i < n; ++i) h_min = std::min(h_min, h[i]);
+    if (h_min == h_max_ || (!dense_ && nc > 4 * n + 4096)) {
+      // One smoothing length, or far-flung entries: the global h_max.
+      for (int d = 0; d < Dim; ++d) cext_[d] = 1;
+      coarse_ = std::numeric_limits<std::int64_t>::max();
+      hbound_.assign(1, h_max_);
+      return;
+    }
+    hbound_.assign(nc, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint64_t q = 0;
+      for (int d = 0; d < Dim; ++d)
+        q = q * static_cast<std::uint64_t>(cext_[d]) +
+            static_cast<std::uint64_t>((cell_of(x[i])[d] - lo_[d]) / coarse_);
+      hbound_[q] = std::max(hbound_[q], h[i]);
+    }
+    // Dilate axis by axis (max over -reach_..reach_): a box of coarse cells.
+    // Axis d has stride s (product of the later axes' extents): lines of
+    // e cells, `outer` blocks of e * s.
+    std::uint64_t stride = 1;
+    for (int d = Dim - 1; d >= 0; --d) {
+      tmp_ = hbound_;
+      const auto e = static_cast<std::int64_t>(cext_[d]);
+      const std::uint64_t outer = nc / (stride * static_cast<std::uint64_t>(e));
+      for (std::uint64_t o = 0; o < outer; ++o)
+        for (std::uint64_t in = 0; in < stride; ++in) {
+          const std::uint64_t base = o * stride * static_cast<std::uint64_t>(e) + in;
+          for (std::int64_t c = 0; c < e; ++c) {
+            double m = 0;
+            const std::int64_t a = std::max<std::int64_t>(0, c - reach_), b = std::min(e - 1, c + reach_);
+            for (std::int64_t t = a; t <= b; ++t)
+              m = std::max(m, tmp_[base + static_cast<std::uint64_t>(t) * stride]);
+            hbound_[base + static_cast<std::uint64_t>(c) * stride] = m;
+          }
+        }
+      stride *= static_cast<std::uint64_t>(e);
+    }
+  }
+
+  double size_ = 1, inv_ = 1, h_max_ = 0;
   V origin_ = V::Zero();
-  IVec<Dim> lo_, hi_, ext_;
-  std::vector<IVec<Dim>> coord_;
+  IVec<Dim> lo_, hi_, ext_, cext_;
+  std::int64_t coarse_ = 1, reach_ = 1;
   std::vector<std::uint64_t> key_;
   std::vector<std::uint32_t> order_;
   std::vector<std::uint32_t> start_;
   std::vector<std::uint64_t> sorted_keys_;
+  std::vector<double> hbound_, tmp_;
   bool dense_ = true;
 };
 

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -29,7 +30,9 @@ struct Integrator {
   /// First half kick and drift of the owned particles.
   static void kick_drift(ParticleSet<Dim>& ps, double dt) {
     const double half = 0.5 * dt;
-    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    const auto n = static_cast<std::int64_t>(ps.n_owned);
+#pragma omp parallel for schedule(static)
+    for (std::int64_t i = 0; i < n; ++i) {
       ps.vh[i] = ps.v[i] + half * ps.a[i];
       ps.rhoh[i] = ps.rho[i] + half * ps.drho[i];
       ps.x[i] += dt * ps.vh[i];
@@ -41,7 +44,9 @@ struct Integrator {
   /// a^{n+1} the state at n+1: one formula, two uses (Runner::step).
   static void kick(ParticleSet<Dim>& ps, double dt, const TaitEos& eos) {
     const double half = 0.5 * dt;
-    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    const auto n = static_cast<std::int64_t>(ps.n_owned);
+#pragma omp parallel for schedule(static)
+    for (std::int64_t i = 0; i < n; ++i) {
       ps.v[i] = ps.vh[i] + half * ps.a[i];
       ps.rho[i] = ps.rhoh[i] + half * ps.drho[i];
       ps.p[i] = eos.pressure(ps.rho[i]);
@@ -58,7 +63,16 @@ struct Integrator {
   /// position x^{n+1} or velocity v^{n+1/2} is not finite, or whose density
   /// rho^{n+1/2} is not finite or outside [rho_min, rho_max]. One pass.
   static std::optional<BadParticle> find_blowup(const ParticleSet<Dim>& ps, double rho_min, double rho_max) {
-    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    // The first bad index by a threaded scan, then its details.
+    const auto n = static_cast<std::int64_t>(ps.n_owned);
+    std::int64_t first = n;
+#pragma omp parallel for schedule(static) reduction(min : first)
+    for (std::int64_t i = 0; i < n; ++i) {
+      bool ok = ps.rhoh[i] >= rho_min && ps.rhoh[i] <= rho_max;
+      for (int d = 0; d < Dim; ++d) ok = ok && std::isfinite(ps.vh[i][d]) && std::isfinite(ps.x[i][d]);
+      if (!ok) first = std::min(first, i);
+    }
+    for (auto i = static_cast<std::size_t>(first); i < ps.n_owned; ++i) {
       for (int d = 0; d < Dim; ++d) {
         if (!std::isfinite(ps.vh[i][d])) return BadParticle{i, "velocity", d, ps.vh[i][d]};
         if (!std::isfinite(ps.x[i][d])) return BadParticle{i, "position", d, ps.x[i][d]};

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <string_view>
 #include <tuple>
+#include <type_traits>
 #include <vector>
 
 #include "src/vec.hpp"
@@ -81,6 +82,29 @@ struct ParticleSet {
 
   std::size_t n_owned = 0;
   std::size_t n_halo = 0;
+  /// Optional fields: allocated (and visited) only when a run uses them,
+  /// 16 B per entry each in 2D. The runner turns off what its case lacks.
+  bool gradient_on = true;  ///< grad_rho: Antuono's diffusion
+  bool shift_on = true;     ///< shift: particle shifting
+
+  /// Whether a field is allocated and visited in this set.
+  template <class T>
+  bool active(std::vector<T> ParticleSet::*member) const {
+    if constexpr (std::is_same_v<T, V>) {
+      if (member == &ParticleSet::grad_rho) return gradient_on;
+      if (member == &ParticleSet::shift) return shift_on;
+    }
+    return true;
+  }
+  /// Turns the optional fields on or off (off frees them).
+  void set_optional(bool gradient, bool shift_field) {
+    gradient_on = gradient;
+    shift_on = shift_field;
+    if (!gradient_on) std::vector<V>().swap(grad_rho);
+    if (!shift_on) std::vector<V>().swap(shift);
+    if (gradient_on) grad_rho.resize(size());
+    if (shift_on) shift.resize(size());
+  }
 
   /// The field list: one entry per field, a name, its uses, its components.
   template <class T>
@@ -111,15 +135,21 @@ struct ParticleSet {
     };
   }
 
-  /// Calls f(FieldInfo, field_vector) for every field, in the list's order.
+  /// Calls f(FieldInfo, field_vector) for every active field, in the list's order.
   template <class Self, class F>
   static void visit(Self& s, F&& f) {
-    std::apply([&](const auto&... fl) { (f(fl.info, s.*(fl.member)), ...); }, fields());
+    std::apply(
+        [&](const auto&... fl) { ((s.active(fl.member) ? (void)f(fl.info, s.*(fl.member)) : (void)0), ...); },
+        fields());
   }
-  /// Calls f(FieldInfo, dst_field, src_field) for every field of two sets.
+  /// Calls f(FieldInfo, dst_field, src_field) for every field active in dst.
   template <class F>
   static void visit2(ParticleSet& dst, const ParticleSet& src, F&& f) {
-    std::apply([&](const auto&... fl) { (f(fl.info, dst.*(fl.member), src.*(fl.member)), ...); }, fields());
+    std::apply(
+        [&](const auto&... fl) {
+          ((dst.active(fl.member) ? (void)f(fl.info, dst.*(fl.member), src.*(fl.member)) : (void)0), ...);
+        },
+        fields());
   }
   template <class F>
   void for_each_field(F&& f) {

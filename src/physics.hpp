@@ -33,6 +33,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "src/cell_list.hpp"
@@ -163,7 +164,9 @@ class PairLoop {
     c_.resize(n);
     owned_.resize(n);
     orig_.resize(n);
-    for (std::size_t k = 0; k < n; ++k) {
+#pragma omp parallel for schedule(static)
+    for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(n); ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
       const std::uint32_t i = ord[k];
       x_[k] = ps.x[i];
       v_[k] = ps.v[i];
@@ -194,7 +197,7 @@ class PairLoop {
       const double hi = h_[k], rhoi = rho_[k];
       M A = M::Zero();
       V G = V::Zero();
-      cells_->for_each_stencil_cell(cells_->coord(orig_[k]), [&](std::uint32_t b, std::uint32_t e) {
+      cells_->for_each_range(xi, hi + cells_->h_bound(xi), [&](std::uint32_t b, std::uint32_t e) {
         for (std::uint32_t j = b; j < e; ++j) {
           if (j == static_cast<std::uint32_t>(k)) continue;
           const V dx = xi - x_[j];
@@ -220,104 +223,147 @@ class PairLoop {
     const double rho_nu = phys.nu;  // mu_i = rho_i nu
     const double dc0 = phys.delta * eos.c0;
     const bool repel = !phys.planes.empty() && phys.repulsion_D > 0;
-#pragma omp parallel for schedule(static) reduction(min : dt_cv, dt_force)
-    for (std::int64_t k = 0; k < n; ++k) {
-      if (!owned_[k]) continue;
-      const V xi = x_[k], vi = v_[k];
-      const double hi = h_[k], rhoi = rho_[k], pri = pr_[k], ci = c_[k];
-      V gi = V::Zero();
-      if constexpr (DD == Diffusion::Antuono) gi = grad_[k];
-      V acc = V::Zero();
-      double drho = 0.0, diff = 0.0, mu_max = 0.0, shepard = 0.0;
-      V gradC = V::Zero();
-      std::uint32_t candidates = 0;
-      cells_->for_each_stencil_cell(cells_->coord(orig_[k]), [&](std::uint32_t b, std::uint32_t e) {
-        candidates += e - b;
-        for (std::uint32_t j = b; j < e; ++j) {
-          if (j == static_cast<std::uint32_t>(k)) continue;
-          const V dx = xi - x_[j];
-          const double r2 = dx.squaredNorm();
-          if constexpr (Shift) {
-            // Concentration C(x) = sum_j V_j W(x - x_j, h_j), each particle
-            // with its own kernel: ~1 across a jump of h too (the kernels
-            // tile), where the mean-h sum is not and would shift forever.
+#pragma omp parallel reduction(min : dt_cv, dt_force)
+    {
+      // The candidate ranges of a cell once for all its particles (entries come
+      // in cell order), then one flat loop per particle: the sums stay in
+      // registers. A per-point query cost 19 % of the loop.
+      // The stencil of a radius is cached (a few radii: one per pair of levels).
+      using Range = typename CellList<Dim>::Range;
+      using Stencil = typename CellList<Dim>::Stencil;
+      constexpr int kStencils = 8;
+      Stencil stencils[kStencils];
+      int next_stencil = 0;
+      const Stencil* st = nullptr;
+      std::vector<Range> buf;
+      IVec<Dim> last_c = IVec<Dim>::Constant(std::numeric_limits<std::int64_t>::min());
+      double last_R = -1;
+      int nr = 0;
+#pragma omp for schedule(static)
+      for (std::int64_t k = 0; k < n; ++k) {
+        if (!owned_[k]) continue;
+        const V xi = x_[k], vi = v_[k];
+        const double hi = h_[k], rhoi = rho_[k], pri = pr_[k], ci = c_[k];
+        const double ihi = 1.0 / hi;
+        V gi = V::Zero();
+        if constexpr (DD == Diffusion::Antuono) gi = grad_[k];
+        V acc = V::Zero();
+        double drho = 0.0, diff = 0.0, mu_max = 0.0, shepard = 0.0;
+        V gradC = V::Zero();
+        std::uint32_t candidates = 0;
+        // Neighbours have r < h_i + h_j <= h_i + H; the shifting's own-h sum
+        // reaches 2 h_j <= 2 H.
+        const double H = cells_->h_bound(xi);
+        const double R = Shift ? 2.0 * H : hi + H;
+        const IVec<Dim> ci_cell = cells_->cell_of(xi);
+        if (R != last_R || ci_cell != last_c) {
+          if (R != last_R) {
+            st = nullptr;
+            for (const Stencil& c : stencils)
+              if (c.R == R) st = &c;
+            if (!st) {
+              Stencil& c = stencils[next_stencil];
+              next_stencil = (next_stencil + 1) % kStencils;
+              cells_->make_stencil(R, c);
+              st = &c;
+            }
+            if (buf.size() < st->row.size()) buf.resize(st->row.size());
+          }
+          last_R = R;
+          last_c = ci_cell;
+          nr = cells_->ranges_of(ci_cell, *st, buf.data());
+        }
+        for (int q = 0; q < nr; ++q) {
+          const std::uint32_t b = buf[q].b, e = buf[q].e;
+          candidates += e - b;
+          for (std::uint32_t j = b; j < e; ++j) {
+            if (j == static_cast<std::uint32_t>(k)) continue;
+            const V dx = xi - x_[j];
+            const double r2 = dx.squaredNorm();
+            if constexpr (Shift) {
+              // Concentration C(x) = sum_j V_j W(x - x_j, h_j), each particle
+              // with its own kernel: ~1 across a jump of h too (the kernels
+              // tile), where the mean-h sum is not and would shift forever.
+              const double hj = h_[j];
+              if (r2 < 4.0 * hj * hj) {
+                const double rj = std::sqrt(r2), Vj = m_[j] / rho_[j];
+                const double w = Kernel::W(rj, hj);
+                const double t = w / wd_[j];
+                shepard += w * Vj;
+                gradC += ((1.0 + 0.2 * t * t * t * t) * Kernel::F(rj, hj) * Vj) * dx;
+              }
+            }
             const double hj = h_[j];
-            if (r2 < 4.0 * hj * hj) {
-              const double rj = std::sqrt(r2), Vj = m_[j] / rho_[j];
-              const double w = Kernel::W(rj, hj);
-              const double t = w / wd_[j];
-              shepard += w * Vj;
-              gradC += ((1.0 + 0.2 * t * t * t * t) * Kernel::F(rj, hj) * Vj) * dx;
+            const double hij = 0.5 * (hi + hj);
+            if (r2 >= 4.0 * hij * hij) continue;
+            const double r = std::sqrt(r2);
+            // Equal h (most pairs): h_ij = h_i exactly, 1/h_i bitwise 1/h_ij.
+            const double F = Kernel::F_inv(r, hj == hi ? ihi : 1.0 / hij);
+            const V vij = vi - v_[j];
+            const double vdotx = vij.dot(dx);
+            const double mj = m_[j];
+            drho += mj * vdotx * F;
+            if constexpr (DD != Diffusion::None) {
+              // psi_ij . grad_i W_ij = -2 (rho_j - rho_i) F  [- (g_i + g_j) . x_ij F]
+              double drj = rho_[j] - rhoi;
+              if constexpr (DD == Diffusion::Fourtakas)
+                drj += 0.5 * (rhoi + rho_[j]) * g.dot(dx) / (ci * c_[j]);
+              double psi = -2.0 * drj * F;
+              if constexpr (DD == Diffusion::Antuono) psi -= (gi + grad_[j]).dot(dx) * F;
+              diff += hij * psi * mj / rho_[j];
+            }
+            double pi = 0.0;
+            if constexpr (AV) {
+              double mu_abs = 0.0;
+              const double vvdotx = (vi - vv_[j]).dot(dx);
+              pi = pair::artificial_viscosity(vvdotx, r2, hij, 0.5 * (ci + c_[j]), 0.5 * (rhoi + rho_[j]),
+                                              alpha, beta, mu_abs);
+              mu_max = std::max(mu_max, mu_abs);
+            }
+            acc -= (mj * (pri + pr_[j] + pi) * F) * dx;
+            if constexpr (Laminar) {
+              const double rhoj = rho_[j];
+              acc += (mj * (rho_nu * (rhoi + rhoj)) * r2 * F / (rhoi * rhoj * (r2 + 0.01 * hij * hij))) *
+                     (vi - vv_[j]);
             }
           }
-          const double hij = 0.5 * (hi + h_[j]);
-          if (r2 >= 4.0 * hij * hij) continue;
-          const double r = std::sqrt(r2);
-          const double F = Kernel::F(r, hij);
-          const V vij = vi - v_[j];
-          const double vdotx = vij.dot(dx);
-          const double mj = m_[j];
-          drho += mj * vdotx * F;
-          if constexpr (DD != Diffusion::None) {
-            // psi_ij . grad_i W_ij = -2 (rho_j - rho_i) F  [- (g_i + g_j) . x_ij F]
-            double drj = rho_[j] - rhoi;
-            if constexpr (DD == Diffusion::Fourtakas)
-              drj += 0.5 * (rhoi + rho_[j]) * g.dot(dx) / (ci * c_[j]);
-            double psi = -2.0 * drj * F;
-            if constexpr (DD == Diffusion::Antuono) psi -= (gi + grad_[j]).dot(dx) * F;
-            diff += hij * psi * mj / rho_[j];
-          }
-          double pi = 0.0;
-          if constexpr (AV) {
-            double mu_abs = 0.0;
-            const double vvdotx = (vi - vv_[j]).dot(dx);
-            pi = pair::artificial_viscosity(vvdotx, r2, hij, 0.5 * (ci + c_[j]), 0.5 * (rhoi + rho_[j]),
-                                            alpha, beta, mu_abs);
-            mu_max = std::max(mu_max, mu_abs);
-          }
-          acc -= (mj * (pri + pr_[j] + pi) * F) * dx;
-          if constexpr (Laminar) {
-            const double rhoj = rho_[j];
-            acc += (mj * (rho_nu * (rhoi + rhoj)) * r2 * F / (rhoi * rhoj * (r2 + 0.01 * hij * hij))) *
-                   (vi - vv_[j]);
+        }
+        acc += g;
+        if (repel) {
+          const double r0 = phys.repulsion_r0 * hi;
+          for (const WallPlane& w : phys.planes) {
+            const double y = w.inward * (xi[w.axis] - w.position);
+            if (y >= r0 || y <= 0) continue;
+            const double q2 = (r0 / y) * (r0 / y);
+            acc[w.axis] += w.inward * phys.repulsion_D * (q2 * q2 - q2) / y;
           }
         }
-      });
-      acc += g;
-      if (repel) {
-        const double r0 = phys.repulsion_r0 * hi;
-        for (const WallPlane& w : phys.planes) {
-          const double y = w.inward * (xi[w.axis] - w.position);
-          if (y >= r0 || y <= 0) continue;
-          const double q2 = (r0 / y) * (r0 / y);
-          acc[w.axis] += w.inward * phys.repulsion_D * (q2 * q2 - q2) / y;
+        const std::uint32_t i = orig_[k];
+        ps.a[i] = acc;
+        if constexpr (Shift) {
+          // Full support only (Shepard sum incl. the particle itself): the
+          // free surface and splashes are not shifted.
+          shepard += Kernel::W(0.0, hi) * m_[k] / rhoi;
+          V dr = V::Zero();
+          if (shepard >= phys.shift_full_support) {
+            dr = (-phys.shift_A * 4.0 * hi * hi) * gradC;
+            const double len = dr.norm(), cap = phys.shift_max * hi;
+            if (len > cap) dr *= cap / len;
+          }
+          ps.shift[i] = dr;
         }
+        if constexpr (DD != Diffusion::None)
+          ps.drho[i] = drho + dc0 * diff;
+        else
+          ps.drho[i] = drho;
+        // Work model for load balancing: the neighbour candidates tested, what
+        // the loop's time follows (measured against pairs evaluated and mixes
+        // of both on a refined dam break: the closest per-rank balance).
+        ps.cost[i] = 1.0 + candidates;
+        dt_cv = std::min(dt_cv, hi / (ci + mu_max));
+        const double an = acc.norm();
+        if (an > 0) dt_force = std::min(dt_force, std::sqrt(hi / an));
       }
-      const std::uint32_t i = orig_[k];
-      ps.a[i] = acc;
-      if constexpr (Shift) {
-        // Full support only (Shepard sum incl. the particle itself): the
-        // free surface and splashes are not shifted.
-        shepard += Kernel::W(0.0, hi) * m_[k] / rhoi;
-        V dr = V::Zero();
-        if (shepard >= phys.shift_full_support) {
-          dr = (-phys.shift_A * 4.0 * hi * hi) * gradC;
-          const double len = dr.norm(), cap = phys.shift_max * hi;
-          if (len > cap) dr *= cap / len;
-        }
-        ps.shift[i] = dr;
-      }
-      if constexpr (DD != Diffusion::None)
-        ps.drho[i] = drho + dc0 * diff;
-      else
-        ps.drho[i] = drho;
-      // Work model for load balancing: the neighbour candidates tested, what
-      // the loop's time follows (measured against pairs evaluated and mixes
-      // of both on a refined dam break: the closest per-rank balance).
-      ps.cost[i] = 1.0 + candidates;
-      dt_cv = std::min(dt_cv, hi / (ci + mu_max));
-      const double an = acc.norm();
-      if (an > 0) dt_force = std::min(dt_force, std::sqrt(hi / an));
     }
     StepLimits lim;
     lim.dt_cv = dt_cv;

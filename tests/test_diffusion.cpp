@@ -75,7 +75,7 @@ std::vector<double> diffusion(PS ps, sph::Diffusion model, const sph::Walls<2>* 
   const double range = 2 * kHOverDx * kDx;
   if (walls) sph::add_wall_ghosts(ps, *walls, range, e, g);
   sph::CellList<2> cells;
-  cells.build(ps.x, ps.id, ps.size(), V(-0.5, -0.5), V::Constant(range));
+  cells.build(ps.x, ps.id, ps.h, ps.size(), V(-0.5, -0.5), 0.5 * range);
   sph::PhysicsParams phys;
   phys.av_alpha = 0;
   sph::PairLoop<2> loop;
@@ -163,7 +163,7 @@ TEST(WallRepulsion, ZeroOnTheLatticeAndRepelsCloser) {
     const double range = 2 * kHOverDx * kDx;
     sph::add_wall_ghosts(s, w, range, e, g);
     sph::CellList<2> cells;
-    cells.build(s.x, s.id, s.size(), V(-0.5, -0.5), V::Constant(range));
+    cells.build(s.x, s.id, s.h, s.size(), V(-0.5, -0.5), 0.5 * range);
     sph::PhysicsParams phys;
     if (repel) {
       phys.planes = {{0, 0.0, 1.0}, {0, 20 * kDx, -1.0}, {1, 0.0, 1.0}};
@@ -200,7 +200,7 @@ TEST(ParticleShifting, LatticeAndPerturbation) {
   auto shifts = [&](PS s) {
     const double range = 2 * kHOverDx * kDx;
     sph::CellList<2> cells;
-    cells.build(s.x, s.id, s.size(), V(-0.5, -0.5), V::Constant(range));
+    cells.build(s.x, s.id, s.h, s.size(), V(-0.5, -0.5), 0.5 * range);
     sph::PhysicsParams phys;
     phys.shift_A = 0.02;
     phys.shift_h_over_dx = kHOverDx;

@@ -193,7 +193,7 @@ void check(sph::Diffusion model) {
   sph::add_wall_ghosts(ps, walls, range, e, g);
   ASSERT_GT(ps.n_ghost(), 0u);
   sph::CellList<2> cells;
-  cells.build(ps.x, ps.id, ps.size(), V(-0.5, -0.5), V::Constant(range));
+  cells.build(ps.x, ps.id, ps.h, ps.size(), V(-0.5, -0.5), 0.5 * range);
   sph::PhysicsParams phys;
   phys.av_alpha = 0.1;
   phys.av_beta = 0.2;

@@ -120,12 +120,16 @@ double h_max_of(const PS& ps) {
   return h;
 }
 
-/// Wall ghosts and the cell list (cell size exactly 2 h_max: the tightest
-/// the precondition allows), as the runner's evaluate() does.
-void prepare(PS& ps, sph::CellList<2>& cells, const sph::Walls<2>& w, const V& g = V::Zero()) {
+/// Wall ghosts and the cell list, as the runner's evaluate() does: cells of
+/// the runner's default size unless `cell` (> 0) says otherwise.
+void prepare(PS& ps, sph::CellList<2>& cells, const sph::Walls<2>& w, const V& g = V::Zero(),
+             double cell = 0) {
   const double hm = h_max_of(ps);
+  double hmin = hm;
+  for (std::size_t i = 0; i < ps.size(); ++i) hmin = std::min(hmin, ps.h[i]);
   sph::add_wall_ghosts(ps, w, 2 * hm, eos(), g);
-  cells.build(ps.x, ps.id, ps.size(), w.lower, V::Constant(2 * hm));
+  cells.build(ps.x, ps.id, ps.h, ps.size(), w.lower,
+              cell > 0 ? cell : sph::CellList<2>::default_cell_size(hmin, hm));
 }
 
 rf::Params params(rf::Pattern pat = rf::Pattern::Aligned, double eps = 0.55, double alpha = 0.7) {
@@ -314,34 +318,36 @@ TEST(Refine, CspmReproducesUniformDensity) {
   }
 }
 
-TEST(Refine, CspmMatchesBruteForceAtTightCellSize) {
-  // Against a sum over every entry: the 5x5-cell search misses no neighbour,
-  // with the cell size at its minimum 2 h_max and rotated daughters.
+TEST(Refine, CspmMatchesBruteForceAtEveryCellSize) {
+  // Against a sum over every entry: the ball query misses no neighbour of a
+  // rotated daughter, with cells of half, one and two h_max.
   const PS base = fluid(5, 0.03);
   const auto w = tank();
   const rf::Params p = params(rf::Pattern::RandomRotation);
-  PS pre = base;
-  sph::CellList<2> cells;
-  prepare(pre, cells, w, V(0, -9.81));
-  PS ps = pre;
-  std::vector<std::uint32_t> parents;
-  for (std::uint32_t i = 0; i < base.n_owned; ++i) parents.push_back(i);
-  rf::split(ps, cells, parents, p, w, eos());
-  const auto pmap = by_id(base);
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < ps.n_owned; ++i) {
-    if (ps.level[i] == 0) continue;
-    double num = 0, den = 0;
-    for (std::size_t j = 0; j < pre.size(); ++j) {
-      const double r = (ps.x[i] - pre.x[j]).norm();
-      const double W = sph::CubicSpline<2>::W(r, pre.h[j]);
-      num += pre.m[j] * W;
-      den += pre.m[j] / pre.rho[j] * W;
+  const double hm = h_max_of(base);
+  for (const double cell : {0.5 * hm, hm, 2 * hm}) {
+    PS pre = base;
+    sph::CellList<2> cells;
+    prepare(pre, cells, w, V(0, -9.81), cell);
+    PS ps = pre;
+    std::vector<std::uint32_t> parents;
+    for (std::uint32_t i = 0; i < base.n_owned; ++i) parents.push_back(i);
+    rf::split(ps, cells, parents, p, w, eos());
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+      if (ps.level[i] == 0) continue;
+      double num = 0, den = 0;
+      for (std::size_t j = 0; j < pre.size(); ++j) {
+        const double r = (ps.x[i] - pre.x[j]).norm();
+        const double W = sph::CubicSpline<2>::W(r, pre.h[j]);
+        num += pre.m[j] * W;
+        den += pre.m[j] / pre.rho[j] * W;
+      }
+      EXPECT_NEAR(ps.rho[i], num / den, 1e-14 * ps.rho[i]) << "daughter " << ps.id[i] << ", cell " << cell;
+      ++n;
     }
-    EXPECT_NEAR(ps.rho[i], num / den, 1e-14 * ps.rho[i]) << "daughter " << ps.id[i];
-    ++n;
+    EXPECT_GT(n, 400u);
   }
-  EXPECT_GT(n, 400u);
 }
 
 TEST(Refine, DecompositionIndependent) {

@@ -98,19 +98,8 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
     return stats;
   }
 
-  // The stencil of 5^Dim cells around the parent's cell covers every
-  // neighbour j of a daughter (|x_d - x_j| < 2 h_j <= cell size) as long as a
-  // daughter is at most one cell size from its parent per axis: the largest
-  // offset, sqrt(2) a, must not exceed 2 h_max <= cell size.
-  const std::size_t n_all = ps.size();
-  double h_max = 0;
-  for (std::size_t j = 0; j < n_all; ++j) h_max = std::max(h_max, ps.h[j]);
-  IVec<Dim> lo = IVec<Dim>::Constant(std::numeric_limits<std::int64_t>::max());
-  IVec<Dim> hi = IVec<Dim>::Constant(std::numeric_limits<std::int64_t>::min());
-  for (std::size_t j = 0; j < n_all; ++j) {
-    lo = lo.cwiseMin(cells.coord(j));
-    hi = hi.cwiseMax(cells.coord(j));
-  }
+  // A daughter's CSPM sum runs over the entries j with |x_d - x_j| < 2 h_j,
+  // h_j <= cells.h_bound(x_d): one ball query per daughter, wherever it lies.
 
   // --- 1. everything from the pre-split configuration ----------------------
   struct Daughter {
@@ -121,14 +110,9 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
   std::vector<std::uint32_t> accepted;
   dau.reserve(kDaughters * parents.size());
   accepted.reserve(parents.size());
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> ranges;
   for (const std::uint32_t n : parents) {
     const int lev = ps.level[n];
     const double a = 0.5 * p.epsilon * p.d_ref(lev);
-    if (std::numbers::sqrt2 * a > 2.0 * h_max)
-      throw std::logic_error("refine::split: daughter offset " + std::to_string(std::numbers::sqrt2 * a) +
-                             " m exceeds 2 h_max = " + std::to_string(2.0 * h_max) + " m (particle id " +
-                             std::to_string(ps.id[n]) + ")");
     const double t = rotation_angle(p, ps.id[n]);
     const double c = p.pattern == Pattern::Aligned ? 1.0 : std::cos(t);
     const double s = p.pattern == Pattern::Aligned ? 0.0 : std::sin(t);
@@ -151,30 +135,10 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
       continue;
     }
 
-    // Non-empty cells within two cells of the parent's, in ascending order()
-    // position = global lexicographic cell order (each once).
-    ranges.clear();
-    const IVec<Dim> cn = cells.coord(n);
-    IVec<Dim> sh = IVec<Dim>::Constant(-1);
-    while (true) {
-      const IVec<Dim> centre = cn + sh;
-      bool inside = true;
-      for (int d = 0; d < Dim; ++d) inside = inside && centre[d] >= lo[d] && centre[d] <= hi[d];
-      if (inside)
-        cells.for_each_stencil_cell(centre,
-                                    [&](std::uint32_t b, std::uint32_t e) { ranges.emplace_back(b, e); });
-      int d = Dim - 1;
-      while (d >= 0 && sh[d] == 1) sh[d--] = -1;
-      if (d < 0) break;
-      ++sh[d];
-    }
-    std::sort(ranges.begin(), ranges.end());
-    ranges.erase(std::unique(ranges.begin(), ranges.end()), ranges.end());
-
     const auto& ord = cells.order();
     for (const V& x : xd) {
       double num = 0.0, den = 0.0;
-      for (const auto& [b, e] : ranges)
+      cells.for_each_range(x, 2.0 * cells.h_bound(x), [&](std::uint32_t b, std::uint32_t e) {
         for (std::uint32_t q = b; q < e; ++q) {
           const std::uint32_t j = ord[q];
           const double hj = ps.h[j];
@@ -184,6 +148,7 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
           num += ps.m[j] * W;
           den += ps.m[j] / ps.rho[j] * W;
         }
+      });
       if (!(den > 0))
         throw std::logic_error("refine::split: no neighbour at a daughter of particle id " +
                                std::to_string(ps.id[n]));
