@@ -1,6 +1,7 @@
 #include "app/runner.hpp"
 
 #include <omp.h>
+#include <sched.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -113,6 +114,33 @@ void check_memory(const mpi::Comm& comm, const CaseConfig& cfg, double blocks) {
   throw ConfigError(msg);
 }
 
+/// Cores this process may run on (its affinity mask); 0 if unknown.
+int cores_of_this_rank() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return 0;
+  return CPU_COUNT(&set);
+}
+
+/// More threads than cores in a rank's affinity mask: the threads share
+/// cores and run slower than one (Open MPI binds a rank to one core by
+/// default: 2 threads under a plain `mpirun -np 1` ran at 0.89x one thread).
+/// Collective; rank 0 warns once with the number of ranks affected.
+void warn_if_threads_share_cores(const mpi::Comm& comm, int threads) {
+  const int cores = cores_of_this_rank();
+  const bool short_of_cores = cores > 0 && threads > cores;
+  const std::uint64_t affected = comm.sum(static_cast<std::uint64_t>(short_of_cores ? 1 : 0));
+  const double fewest = comm.min(cores > 0 ? cores : 1e9);
+  if (affected == 0 || !comm.root()) return;
+  std::fprintf(stderr,
+               "splitsph: warning: %llu of %d rank(s) run %d threads on fewer cores (as few as %.0f in the "
+               "affinity mask): the threads share cores. Bind each rank to %d cores: mpirun --map-by "
+               "slot:PE=%d --bind-to core (or --bind-to none); Slurm: srun --cpus-per-task=%d "
+               "--cpu-bind=cores (README, \"Threads and binding\")\n",
+               static_cast<unsigned long long>(affected), comm.size(), threads, fewest, threads, threads,
+               threads);
+}
+
 /// Adds the wall time of a scope to a phase counter.
 class ScopedTimer {
  public:
@@ -170,6 +198,7 @@ Runner::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions& o
   decomp_ = std::make_unique<mpi::BlockDecomposition<Dim>>(comm, geo);
   ps_.set_optional(phys_.diffusion == Diffusion::Antuono, phys_.shift_A > 0);
   omp_set_num_threads(std::max(1, opt.threads));
+  warn_if_threads_share_cores(comm, std::max(1, opt.threads));
 }
 
 Runner::~Runner() = default;

@@ -33,73 +33,79 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   app.add_option("--set", sets, "extra case overrides key.path=value");
   CLI11_PARSE(app, argc, argv);
-
-  std::vector<double> rates, bare_rates, ratios;
-  for (int rep = 0; rep < repeat; ++rep) {
-    sph::app::RunOptions opt;
-    opt.quiet = true;
-    opt.write_outputs = false;
-    opt.threads = threads;
-    std::vector<std::string> ov{"resolution.dx=" + std::to_string(dx), "output.snapshot_every=0",
-                                "time.max_steps=" + std::to_string(steps)};
-    ov.insert(ov.end(), sets.begin(), sets.end());
-    const auto cfg = sph::load_case(case_file, ov);
-    sph::app::Runner r(comm, cfg, opt);
-    r.initialise();
-    const auto t0 = std::chrono::steady_clock::now();
-    while (!r.finished()) r.step();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double rate = r.particle_steps() / wall / comm.size();
-    if (comm.root()) std::printf("wall %.4f s for %d steps on %d rank(s)\n", wall, steps, comm.size());
-    {
-      const auto pairs = comm.allgather(r.times().pairs);
-      const auto owned = comm.allgather(static_cast<std::uint64_t>(r.particles().n_owned));
-      if (comm.root() && comm.size() > 1) {
-        std::printf("per rank: pair-loop seconds / particles:");
-        for (int k = 0; k < comm.size(); ++k)
-          std::printf("  %.3f / %llu", pairs[static_cast<std::size_t>(k)],
-                      static_cast<unsigned long long>(owned[static_cast<std::size_t>(k)]));
-        std::printf("\n");
+  try {
+    std::vector<double> rates, bare_rates, ratios;
+    for (int rep = 0; rep < repeat; ++rep) {
+      sph::app::RunOptions opt;
+      opt.quiet = true;
+      opt.write_outputs = false;
+      opt.threads = threads;
+      std::vector<std::string> ov{"resolution.dx=" + std::to_string(dx), "output.snapshot_every=0",
+                                  "time.max_steps=" + std::to_string(steps)};
+      ov.insert(ov.end(), sets.begin(), sets.end());
+      const auto cfg = sph::load_case(case_file, ov);
+      sph::app::Runner r(comm, cfg, opt);
+      r.initialise();
+      const auto t0 = std::chrono::steady_clock::now();
+      while (!r.finished()) r.step();
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double rate = r.particle_steps() / wall / comm.size();
+      if (comm.root()) std::printf("wall %.4f s for %d steps on %d rank(s)\n", wall, steps, comm.size());
+      {
+        const auto pairs = comm.allgather(r.times().pairs);
+        const auto owned = comm.allgather(static_cast<std::uint64_t>(r.particles().n_owned));
+        if (comm.root() && comm.size() > 1) {
+          std::printf("per rank: pair-loop seconds / particles:");
+          for (int k = 0; k < comm.size(); ++k)
+            std::printf("  %.3f / %llu", pairs[static_cast<std::size_t>(k)],
+                        static_cast<unsigned long long>(owned[static_cast<std::size_t>(k)]));
+          std::printf("\n");
+        }
       }
+      rates.push_back(rate);
+      if (!no_bare && comm.size() == 1) {
+        // The bare loop on the unrefined column of the same spacing (the
+        // dam break's 25 m square), one thread, the same number of steps.
+        const int side = static_cast<int>(std::lround(25.0 / dx));
+        const auto b = bare::run(side, dx, steps);
+        bare_rates.push_back(b.rate);
+        ratios.push_back(rate / b.rate);
+        std::printf("bare loop: %zu particles  %.3g particle-steps/s  %.1f neighbours/particle  ratio %.3f\n",
+                    b.particles, b.rate, b.pairs_per_particle, rate / b.rate);
+      }
+      const auto& t = r.times();
+      const double total = t.neighbour + t.pairs + t.integration + t.halo + t.migration + t.output +
+                           t.probes + t.refine + t.rebalance;
+      struct rusage ru {};
+      getrusage(RUSAGE_SELF, &ru);
+      const double n = static_cast<double>(r.particles().n_owned);
+      if (comm.root())
+        std::printf(
+            "particles %.0f  steps %llu  wall %.3f s  %.3g particle-steps/s/rank  | neighbour %.1f%%  pairs "
+            "%.1f%%  integration %.1f%%  halo+ghosts %.1f%%  migration %.1f%%  refine %.1f%%  rebalance "
+            "%.1f%% "
+            " "
+            "output+probes %.1f%%  | split %llu  rebalances %llu | max RSS %.0f bytes/particle\n",
+            n * comm.size(), static_cast<unsigned long long>(r.steps()), wall, rate,
+            100 * t.neighbour / total, 100 * t.pairs / total, 100 * t.integration / total,
+            100 * t.halo / total, 100 * t.migration / total, 100 * t.refine / total,
+            100 * t.rebalance / total, 100 * (t.output + t.probes) / total,
+            static_cast<unsigned long long>(r.particles_split()),
+            static_cast<unsigned long long>(r.rebalances()), static_cast<double>(ru.ru_maxrss) * 1024.0 / n);
     }
-    rates.push_back(rate);
-    if (!no_bare && comm.size() == 1) {
-      // The bare loop on the unrefined column of the same spacing (the
-      // dam break's 25 m square), one thread, the same number of steps.
-      const int side = static_cast<int>(std::lround(25.0 / dx));
-      const auto b = bare::run(side, dx, steps);
-      bare_rates.push_back(b.rate);
-      ratios.push_back(rate / b.rate);
-      std::printf("bare loop: %zu particles  %.3g particle-steps/s  %.1f neighbours/particle  ratio %.3f\n",
-                  b.particles, b.rate, b.pairs_per_particle, rate / b.rate);
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v.empty() ? 0.0 : v[v.size() / 2];
+    };
+    if (comm.root()) {
+      std::printf("median %.4g particle-steps/s per rank over %d repeats\n", median(rates), repeat);
+      if (!bare_rates.empty())
+        std::printf("median bare loop %.4g particle-steps/s; median ratio %.3f\n", median(bare_rates),
+                    median(ratios));
     }
-    const auto& t = r.times();
-    const double total = t.neighbour + t.pairs + t.integration + t.halo + t.migration + t.output + t.probes +
-                         t.refine + t.rebalance;
-    struct rusage ru {};
-    getrusage(RUSAGE_SELF, &ru);
-    const double n = static_cast<double>(r.particles().n_owned);
-    if (comm.root())
-      std::printf(
-          "particles %.0f  steps %llu  wall %.3f s  %.3g particle-steps/s/rank  | neighbour %.1f%%  pairs "
-          "%.1f%%  integration %.1f%%  halo+ghosts %.1f%%  migration %.1f%%  refine %.1f%%  rebalance %.1f%% "
-          " "
-          "output+probes %.1f%%  | split %llu  rebalances %llu | max RSS %.0f bytes/particle\n",
-          n * comm.size(), static_cast<unsigned long long>(r.steps()), wall, rate, 100 * t.neighbour / total,
-          100 * t.pairs / total, 100 * t.integration / total, 100 * t.halo / total, 100 * t.migration / total,
-          100 * t.refine / total, 100 * t.rebalance / total, 100 * (t.output + t.probes) / total,
-          static_cast<unsigned long long>(r.particles_split()),
-          static_cast<unsigned long long>(r.rebalances()), static_cast<double>(ru.ru_maxrss) * 1024.0 / n);
-  }
-  auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0.0 : v[v.size() / 2];
-  };
-  if (comm.root()) {
-    std::printf("median %.4g particle-steps/s per rank over %d repeats\n", median(rates), repeat);
-    if (!bare_rates.empty())
-      std::printf("median bare loop %.4g particle-steps/s; median ratio %.3f\n", median(bare_rates),
-                  median(ratios));
+  } catch (const std::exception& e) {
+    if (comm.root()) std::fprintf(stderr, "bench_throughput: error: %s\n", e.what());
+    return 2;
   }
   return 0;
 }

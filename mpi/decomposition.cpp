@@ -194,6 +194,7 @@ MigrationStats BlockDecomposition<Dim>::migrate_to_owners(ParticleSet<Dim>& ps, 
   const std::size_t n0 = ps.n_owned;
   execute(comm_, plan, ps, kMigrate, n0, true, kTagMigrate);
   st.received = plan.received;
+  if (st.sent == 0 && st.received == 0) return st;  // nothing moved: no compaction
   // Received particles sit at [n0, n0 + received): mark them kept, remove the sent.
   remove.resize(n0 + plan.received, 0);
   ps.n_owned = n0 + plan.received;
@@ -218,10 +219,15 @@ void BlockDecomposition<Dim>::exchange_halo(ParticleSet<Dim>& ps, double range, 
   int nimages = 1;
   for (int d = 0; d < Dim; ++d) nimages *= 3;
   update_border(range);
+  // Interior blocks (every block within reach ours, no periodic wrap) send
+  // nothing: only the border blocks' particles are scanned (which: threaded).
+  const auto n_owned = static_cast<std::int64_t>(ps.n_owned);
+  scan_.resize(ps.n_owned);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n_owned; ++i)
+    scan_[static_cast<std::size_t>(i)] = border_[static_cast<std::size_t>(block_of(ps.x[i]))];
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
-    // Interior blocks (every block within reach ours, no periodic wrap)
-    // send nothing: only the border blocks' particles are scanned.
-    if (!border_[static_cast<std::size_t>(block_of(ps.x[i]))]) continue;
+    if (!scan_[i]) continue;
     dest.clear();
     for (int img = 0; img < nimages; ++img) {
       // Image shift s[d] in {-1, 0, 1} (only on periodic axes).

@@ -80,6 +80,7 @@ class BlockDecomposition final : public Decomposition<Dim> {
   CommPlan<Dim> halo_;
   double range_ = 0;
   std::vector<char> border_;
+  std::vector<char> scan_;  ///< exchange_halo: the owned particles in border blocks
   std::array<std::int64_t, Dim> border_reach_{};
   bool fail_partition_ = false;
 };

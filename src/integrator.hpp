@@ -88,7 +88,12 @@ struct Integrator {
   }
   /// Wraps owned positions on periodic axes into [lower, upper) (wrap_periodic).
   static void wrap_periodic(ParticleSet<Dim>& ps, const Walls<Dim>& w) {
-    for (std::size_t i = 0; i < ps.n_owned; ++i) sph::wrap_periodic(ps.x[i], w);
+    bool any = false;
+    for (int d = 0; d < Dim; ++d) any = any || w.periodic(d);
+    if (!any) return;
+    const auto n = static_cast<std::int64_t>(ps.n_owned);
+#pragma omp parallel for schedule(static)
+    for (std::int64_t i = 0; i < n; ++i) sph::wrap_periodic(ps.x[i], w);
   }
   /// Removes the owned particles that left the tank through an open side
   /// (beyond the plane of a side of type open). Returns how many and their mass.
@@ -98,19 +103,32 @@ struct Integrator {
   };
   static Outflow remove_outflow(ParticleSet<Dim>& ps, const Walls<Dim>& w) {
     Outflow out;
-    std::vector<char> gone;
-    for (std::size_t i = 0; i < ps.n_owned; ++i) {
-      bool left = false;
+    bool open = false;
+    for (int d = 0; d < Dim; ++d)
+      for (int s = 0; s < 2; ++s) open = open || w.type[d][s] == BoundaryType::Open;
+    if (!open) return out;
+    // The first particle beyond an open side (threaded scan), then the
+    // removal in storage order from there (mass summed in that order).
+    const auto n = static_cast<std::int64_t>(ps.n_owned);
+    auto left = [&](std::size_t i) {
       for (int d = 0; d < Dim; ++d)
         for (int s = 0; s < 2; ++s)
-          left = left || (w.type[d][s] == BoundaryType::Open && w.distance(ps.x[i], d, s) < 0);
-      if (!left) continue;
-      if (gone.empty()) gone.assign(ps.n_owned, 0);
+          if (w.type[d][s] == BoundaryType::Open && w.distance(ps.x[i], d, s) < 0) return true;
+      return false;
+    };
+    std::int64_t first = n;
+#pragma omp parallel for schedule(static) reduction(min : first)
+    for (std::int64_t i = 0; i < n; ++i)
+      if (left(static_cast<std::size_t>(i))) first = std::min(first, i);
+    if (first == n) return out;
+    std::vector<char> gone(ps.n_owned, 0);
+    for (auto i = static_cast<std::size_t>(first); i < ps.n_owned; ++i) {
+      if (!left(i)) continue;
       gone[i] = 1;
       ++out.count;
       out.mass += ps.m[i];
     }
-    if (out.count > 0) ps.remove_owned(gone);
+    ps.remove_owned(gone);
     return out;
   }
   /// Last line of defence: a fluid particle found behind a wall plane is
@@ -118,7 +136,9 @@ struct Integrator {
   /// The physics (mirror ghosts) should keep this at zero; tests assert it.
   static std::uint64_t enforce_walls(ParticleSet<Dim>& ps, const Walls<Dim>& w) {
     std::uint64_t n = 0;
-    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    const auto n_owned = static_cast<std::int64_t>(ps.n_owned);
+#pragma omp parallel for schedule(static) reduction(+ : n)
+    for (std::int64_t i = 0; i < n_owned; ++i) {
       for (int d = 0; d < Dim; ++d) {
         for (int s = 0; s < 2; ++s) {
           if (!w.is_wall(d, s) || w.distance(ps.x[i], d, s) >= 0) continue;

@@ -44,6 +44,10 @@ add_test(NAME probes_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/probes_res
 set_tests_properties(probes_restart PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "restart;system")
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS system)
+# More threads than a rank's cores: one warning naming the binding to use.
+add_test(NAME threads_binding COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threads_binding.sh $<TARGET_FILE:splitsph>
+                                      ${CMAKE_SOURCE_DIR})
+set_tests_properties(threads_binding PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS system)
 splitsph_test(test_probes SOURCES test_probes.cpp LIBS sph_core)
 splitsph_test(test_probes_tank SOURCES test_probes_tank.cpp mpi_main.cpp LIBS sph_app RANKS 1 2 LABELS slow)
 splitsph_test(test_physics SOURCES test_physics.cpp mpi_main.cpp LIBS sph_app RANKS 1 2 LABELS slow)
