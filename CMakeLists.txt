@@ -12,7 +12,13 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SPLITSPH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SPLITSPH_WERROR "Treat warnings as errors" OFF)
-option(SPLITSPH_NATIVE "Tune for the build machine (-march=native)" OFF)
+option(SPLITSPH_NATIVE "Tune for the build machine (-march=native); same as SPLITSPH_ARCH=native" OFF)
+# The target CPU of a cluster build (-march=VALUE, e.g. native, skylake-avx512,
+# znver3, sapphirerapids); empty: the compiler's portable default (x86-64).
+set(SPLITSPH_ARCH "" CACHE STRING "-march= value for the build (empty: portable)")
+if(SPLITSPH_NATIVE AND SPLITSPH_ARCH STREQUAL "")
+  set(SPLITSPH_ARCH native)
+endif()
 
 find_package(MPI REQUIRED COMPONENTS C)
 set(HDF5_PREFER_PARALLEL TRUE)
@@ -32,7 +38,10 @@ find_library(METIS_LIBRARY metis REQUIRED)
 add_library(splitsph_options INTERFACE)
 target_compile_options(splitsph_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
   -Wno-sign-conversion $<$<BOOL:${SPLITSPH_WERROR}>:-Werror>
-  $<$<CONFIG:Release>:-O3> $<$<BOOL:${SPLITSPH_NATIVE}>:-march=native>)
+  $<$<CONFIG:Release>:-O3>)
+if(NOT SPLITSPH_ARCH STREQUAL "")
+  target_compile_options(splitsph_options INTERFACE -march=${SPLITSPH_ARCH})
+endif()
 # Bitwise reproducibility across rank and thread counts: no FMA contraction
 # that could differ between code paths.
 target_compile_options(splitsph_options INTERFACE -ffp-contract=off)

@@ -15,7 +15,7 @@ struct V2 {
 };
 }  // namespace
 
-Result run(int n, double dx, int steps) {
+Result run(int n, double dx, int steps, bool simd) {
   const double g = 9.81, rho0 = 1000, H = n * dx;
   const double c0 = std::sqrt(2 * g * H) / 0.1, B = c0 * c0 * rho0 / 7;
   const double h = 1.3 * dx, m = rho0 * dx * dx, alpha = 0.1, cfl = 0.2;
@@ -78,27 +78,65 @@ Result run(int n, double dx, int steps) {
           const V2 xi = sx[k], vi = sv[k];
           const double rhoi = srho[k], pri = sp[k], ci = sc[k];
           double ax = 0, ay = 0, dr = 0, mu_max = 0;
-          for (std::int64_t ox = -1; ox <= 1; ++ox) {
-            const auto row = static_cast<std::size_t>((cx + ox) * ny + cy);
-            for (std::uint32_t j = start[row - 1]; j < start[row + 2]; ++j) {
-              if (j == k) continue;
-              const double rx = xi.x - sx[j].x, ry = xi.y - sx[j].y;
-              const double r2 = rx * rx + ry * ry;
-              if (r2 >= 4 * h * h) continue;
-              ++np;
-              const double r = std::sqrt(r2), q = r / h;
-              const double F =
-                  q < 1 ? sigma / (h * h) * (-3.0 + 2.25 * q) : -sigma / h * 0.75 * (2 - q) * (2 - q) / r;
+          if (simd) {
+            // Neighbours compacted first (branch-free), then one SIMD loop
+            // over them: lanes by position in the compacted list.
+            constexpr int kMax = 512;
+            alignas(64) double brx[kMax], bry[kMax], br2[kMax];
+            alignas(64) std::int32_t bj[kMax];
+            int nb = 0;
+            for (std::int64_t ox = -1; ox <= 1; ++ox) {
+              const auto row = static_cast<std::size_t>((cx + ox) * ny + cy);
+              for (std::uint32_t j = start[row - 1]; j < start[row + 2] && nb < kMax; ++j) {
+                const double rx = xi.x - sx[j].x, ry = xi.y - sx[j].y;
+                const double r2 = rx * rx + ry * ry;
+                brx[nb] = rx;
+                bry[nb] = ry;
+                br2[nb] = r2;
+                bj[nb] = static_cast<std::int32_t>(j);
+                nb += (r2 < 4 * h * h) & (j != k);
+              }
+            }
+            np += static_cast<std::size_t>(nb);
+#pragma omp simd reduction(+ : ax, ay, dr) reduction(max : mu_max)
+            for (int q = 0; q < nb; ++q) {
+              const auto j = static_cast<std::size_t>(bj[q]);
+              const double rx = brx[q], ry = bry[q], r2 = br2[q];
+              const double r = std::sqrt(r2), qq = r / h, t = 2 - qq;
+              const double F = qq < 1 ? sigma / (h * h) * (-3.0 + 2.25 * qq) : -sigma / h * 0.75 * t * t / r;
               const double vx = vi.x - sv[j].x, vy = vi.y - sv[j].y;
               const double vdx = vx * rx + vy * ry;
               dr += m * vdx * F;
-              double pi = 0;
               const double mu = h * vdx / (r2 + 0.01 * h * h);
               mu_max = std::max(mu_max, std::abs(mu));
-              if (vdx < 0) pi = -alpha * 0.5 * (ci + sc[j]) * mu / (0.5 * (rhoi + srho[j]));
+              const double pi = vdx < 0 ? -alpha * 0.5 * (ci + sc[j]) * mu / (0.5 * (rhoi + srho[j])) : 0.0;
               const double f = m * (pri + sp[j] + pi) * F;
               ax -= f * rx;
               ay -= f * ry;
+            }
+          } else {
+            for (std::int64_t ox = -1; ox <= 1; ++ox) {
+              const auto row = static_cast<std::size_t>((cx + ox) * ny + cy);
+              for (std::uint32_t j = start[row - 1]; j < start[row + 2]; ++j) {
+                if (j == k) continue;
+                const double rx = xi.x - sx[j].x, ry = xi.y - sx[j].y;
+                const double r2 = rx * rx + ry * ry;
+                if (r2 >= 4 * h * h) continue;
+                ++np;
+                const double r = std::sqrt(r2), q = r / h;
+                const double F =
+                    q < 1 ? sigma / (h * h) * (-3.0 + 2.25 * q) : -sigma / h * 0.75 * (2 - q) * (2 - q) / r;
+                const double vx = vi.x - sv[j].x, vy = vi.y - sv[j].y;
+                const double vdx = vx * rx + vy * ry;
+                dr += m * vdx * F;
+                double pi = 0;
+                const double mu = h * vdx / (r2 + 0.01 * h * h);
+                mu_max = std::max(mu_max, std::abs(mu));
+                if (vdx < 0) pi = -alpha * 0.5 * (ci + sc[j]) * mu / (0.5 * (rhoi + srho[j]));
+                const double f = m * (pri + sp[j] + pi) * F;
+                ax -= f * rx;
+                ay -= f * ry;
+              }
             }
           }
           ay -= g;

@@ -23,7 +23,10 @@ struct Result {
   double checksum = 0;            ///< sum of |a|: keeps the loop from being optimised away
 };
 
-/// Runs `steps` steps of an n x n column at spacing dx.
-Result run(int n, double dx, int steps);
+/// Runs `steps` steps of an n x n column at spacing dx. With simd, the pair
+/// loop compacts each particle's neighbours into buffers and runs one
+/// `omp simd` loop over them (gathers of the neighbours' fields): the
+/// vectorised variant issue 11 asked to weigh (README "Performance").
+Result run(int n, double dx, int steps, bool simd = false);
 
 }  // namespace bare

@@ -2,7 +2,7 @@
 // split of step time between phases, and bytes of memory per particle,
 // against the bare loop (bench/bare_loop.hpp) of the same column run in the
 // same process, interleaved repeat by repeat.
-//   bench_throughput [--dx DX] [--steps N] [--threads T] [--repeat R] [--no-bare]
+//   bench_throughput [--dx DX] [--steps N] [--threads T] [--repeat R] [--no-bare] [--bare-simd]
 // Prints one line per repeat and the medians. Not a test: never run by ctest.
 #include <sys/resource.h>
 
@@ -28,8 +28,9 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps);
   app.add_option("--threads", threads);
   app.add_option("--repeat", repeat);
-  bool no_bare = false;
+  bool no_bare = false, bare_simd = false;
   app.add_flag("--no-bare", no_bare, "skip the bare loop");
+  app.add_flag("--bare-simd", bare_simd, "also run the bare loop's SIMD variant (compacted neighbours)");
   std::vector<std::string> sets;
   app.add_option("--set", sets, "extra case overrides key.path=value");
   CLI11_PARSE(app, argc, argv);
@@ -72,6 +73,11 @@ int main(int argc, char** argv) {
         ratios.push_back(rate / b.rate);
         std::printf("bare loop: %zu particles  %.3g particle-steps/s  %.1f neighbours/particle  ratio %.3f\n",
                     b.particles, b.rate, b.pairs_per_particle, rate / b.rate);
+        if (bare_simd) {
+          const auto v = bare::run(side, dx, steps, true);
+          std::printf("bare loop, SIMD variant: %.3g particle-steps/s  %.3f x the scalar bare loop\n", v.rate,
+                      v.rate / b.rate);
+        }
       }
       const auto& t = r.times();
       const double total = t.neighbour + t.pairs + t.integration + t.halo + t.migration + t.output +

@@ -10,7 +10,7 @@
 # continues with --restart latest. (Torque with Moab: "#PBS -l
 # signal=USR1@300" instead of timeout.) Keep WALL equal to walltime below.
 #PBS -N splitsph
-#PBS -l select=<NODES>:ncpus=<TASKS_PER_NODE>:mpiprocs=<TASKS_PER_NODE>
+#PBS -l select=<NODES>:ncpus=<TASKS_PER_NODE * THREADS>:mpiprocs=<TASKS_PER_NODE>:ompthreads=<THREADS>
 #PBS -l walltime=<HH:MM:SS>
 #PBS -A <ACCOUNT>
 #PBS -j oe
@@ -22,13 +22,16 @@ WALL=3600                             # the walltime above, in seconds
 SPLITSPH=build/splitsph               # the binary
 SCRIPT=jobscripts/pbs_run.sh          # this file, to resubmit
 SETS=()                               # e.g. (--set refinement.mode=dynamic)
+THREADS=${OMP_NUM_THREADS:-1}         # OpenMP threads per rank (ompthreads above)
+export OMP_PROC_BIND=close OMP_PLACES=cores
 
 cd "$PBS_O_WORKDIR"
 RESTART=()
 ls "$OUT"/checkpoints/checkpoint_*.h5 >/dev/null 2>&1 && RESTART=(--restart latest)
 
 timeout --preserve-status -s USR1 $((WALL - 300)) \
-  mpirun -np "$NP" "$SPLITSPH" run "$CASE" --out "$OUT" "${SETS[@]}" "${RESTART[@]}"
+  mpirun -np "$NP" --map-by slot:PE="$THREADS" --bind-to core "$SPLITSPH" run "$CASE" --out "$OUT" \
+  --threads "$THREADS" "${SETS[@]}" "${RESTART[@]}"
 rc=$?
 
 # 3: stopped early (signal or an OUT/STOP file) after a checkpoint: go on.

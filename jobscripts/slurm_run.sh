@@ -11,6 +11,7 @@
 #SBATCH --job-name=splitsph
 #SBATCH --nodes=<NODES>
 #SBATCH --ntasks=<TASKS>
+#SBATCH --cpus-per-task=<THREADS>
 #SBATCH --time=<HH:MM:SS>
 #SBATCH --account=<ACCOUNT>
 #SBATCH --signal=USR1@300
@@ -22,12 +23,16 @@ NP=$SLURM_NTASKS                      # MPI ranks (the --ntasks above)
 SPLITSPH=build/splitsph               # the binary
 SCRIPT=jobscripts/slurm_run.sh        # this file, to resubmit (sbatch runs a copy of it)
 SETS=()                               # e.g. (--set refinement.mode=dynamic)
+THREADS=${SLURM_CPUS_PER_TASK:-1}     # OpenMP threads per rank (the --cpus-per-task above)
+export OMP_PROC_BIND=close OMP_PLACES=cores
 
 cd "$SLURM_SUBMIT_DIR"
 RESTART=()
 ls "$OUT"/checkpoints/checkpoint_*.h5 >/dev/null 2>&1 && RESTART=(--restart latest)
 
-srun -n "$NP" "$SPLITSPH" run "$CASE" --out "$OUT" "${SETS[@]}" "${RESTART[@]}"
+# Each rank bound to its THREADS cores (README, "Threads and binding").
+srun -n "$NP" --cpus-per-task="$THREADS" --cpu-bind=cores "$SPLITSPH" run "$CASE" --out "$OUT" \
+  --threads "$THREADS" "${SETS[@]}" "${RESTART[@]}"
 rc=$?
 
 # 3: stopped early (signal or an OUT/STOP file) after a checkpoint: go on.

@@ -35,17 +35,20 @@ class CellList {
   /// Largest |cell coordinate| accepted (2^40 cells per axis).
   static constexpr double kMaxCoord = 0x1p40;
 
-  /// The cell size the runner uses: h for one smoothing length (a query of
-  /// 2 h then spans 5 x 5 cells: 2.0 candidates per neighbour, measured in
-  /// tests/test_cell_list.cpp), h_min / 2 for mixed ones (a level-0 particle
-  /// beside level-3 daughters tests 2.3 per neighbour, 2.9 with h_min), but
-  /// no smaller than h_max / 8 so that the number of cells stays bounded when
-  /// a few small particles sit in a large coarse domain. A hair (1e-6)
-  /// above, so that R / s = 2 h / s is not an integer: the rounding slack of
-  /// a stencil would add a row. Unrefined throughput is the same within 3 %
-  /// for cells of h, 2h/3 and h/2 (bench_throughput, 230,400 particles).
+  /// The cell size the runner uses: f max(h_min, h_max / 4), f = 1 for one
+  /// smoothing length (a query of 2 h then spans 5 x 5 cells: 2.0 candidates
+  /// per neighbour, measured in tests/test_cell_list.cpp), 3/4 where h_max
+  /// <= 2 h_min (one level of daughters beside their parents), 1/2 for
+  /// larger jumps (a level-0 particle beside level-3 daughters tests 2.3
+  /// candidates per neighbour; 2.9 with f = 1, 2.6 with 3/4). The floor
+  /// h_max / 4 bounds the number of cells when a few small particles sit in
+  /// a large coarse domain. A hair (1e-6) above, so that R / s = 2 h / s is
+  /// not an integer: the rounding slack of a stencil would add a row. The
+  /// paper's dynamic dam break (h/dx 1, alpha 0.5) ran in 9.3 s with f = 3/4,
+  /// 9.4 s with 1 and 10.5 s with 1/2; the unrefined 230,400-particle dam
+  /// break at the same speed within 3 % for f = 1, 2/3 and 1/2.
   static double default_cell_size(double h_min, double h_max) {
-    const double f = h_min < h_max ? 0.5 : 1.0;
+    const double f = h_min == h_max ? 1.0 : (h_max <= 2 * h_min ? 0.75 : 0.5);
     return f * std::max(h_min, 0.25 * h_max) * (1 + 1e-6);
   }
 
@@ -124,7 +127,11 @@ class CellList {
     for (std::int64_t i = 0; i < nn; ++i)
       key_[static_cast<std::size_t>(i)] = linear(cell_of(x[static_cast<std::size_t>(i)]));
     order_.resize(n);
-    dense_ = ncells <= 4 * n + 4096;
+    // Dense (a start per cell: 4 B per cell) unless the grid has more than
+    // 32 cells per entry: then sorted keys and bisection per row (slower:
+    // the paper's dynamic dam break at h/dx 1 took 2.1x as long with the
+    // bound at 4 cells per entry).
+    dense_ = ncells <= 32 * n + 4096;
     if (dense_) {
       // Counting sort by cell (stable), then by id inside each cell.
       // start_[c + 1] counts, then ends; filling backwards (stable: entries

@@ -77,7 +77,7 @@ struct Scene {
   std::vector<double> h;
   std::vector<int> level;
 };
-Scene lattice(const std::vector<int>& levels, double L, double dx0) {
+Scene lattice(const std::vector<int>& levels, double L, double dx0, double alpha = kAlpha) {
   Scene s;
   const double w = L / static_cast<double>(levels.size());
   for (std::size_t k = 0; k < levels.size(); ++k) {
@@ -87,7 +87,7 @@ Scene lattice(const std::vector<int>& levels, double L, double dx0) {
     for (int a = 0; a < nx; ++a)
       for (int b = 0; b < ny; ++b) {
         s.x.emplace_back(static_cast<double>(k) * w + (a + 0.5) * dx, (b + 0.5) * dx);
-        s.h.push_back(1.3 * dx0 * std::pow(kAlpha, lev));
+        s.h.push_back(1.3 * dx0 * std::pow(alpha, lev));
         s.level.push_back(lev);
         s.id.push_back(s.id.size());
       }
@@ -154,13 +154,16 @@ TEST(CellList, FewCandidatesPerNeighbourAtEveryLevel) {
   // and ~5.7 per daughter). Scenes: each level alone, and strips of levels
   // 0, 1, 2, 3 side by side (every level next to another).
   const double L = 2.0, dx0 = 0.02, margin = 4 * 1.3 * dx0;
-  const std::vector<std::vector<int>> scenes{{0, 0, 0, 0}, {1, 1, 1, 1}, {2, 2, 2, 2},
-                                             {3, 3, 3, 3}, {0, 1, 2, 3}, {3, 0, 2, 1}};
-  for (const auto& levels : scenes) {
-    const Scene s = lattice(levels, L, dx0);
+  // Levels 0-3 at alpha 0.7 (the default), and one level at alpha 0.5 (the
+  // paper's other pair): the three cell-size regimes of default_cell_size.
+  const std::vector<std::pair<std::vector<int>, double>> scenes{
+      {{0, 0, 0, 0}, kAlpha}, {{1, 1, 1, 1}, kAlpha}, {{2, 2, 2, 2}, kAlpha}, {{3, 3, 3, 3}, kAlpha},
+      {{0, 1, 2, 3}, kAlpha}, {{3, 0, 2, 1}, kAlpha}, {{0, 1, 0, 1}, kAlpha}, {{0, 1, 0, 1}, 0.5}};
+  for (const auto& [levels, alpha] : scenes) {
+    const Scene s = lattice(levels, L, dx0, alpha);
     const auto r = candidates_per_neighbour(s, margin, L);
-    std::printf("  levels %d%d%d%d: candidates per neighbour by level: %.2f %.2f %.2f %.2f\n", levels[0],
-                levels[1], levels[2], levels[3], r[0], r[1], r[2], r[3]);
+    std::printf("  levels %d%d%d%d, alpha %.1f: candidates per neighbour by level: %.2f %.2f %.2f %.2f\n",
+                levels[0], levels[1], levels[2], levels[3], alpha, r[0], r[1], r[2], r[3]);
     for (std::size_t l = 0; l < 4; ++l)
       if (r[l] > 0) {
         EXPECT_LE(r[l], 2.5) << "level " << l;

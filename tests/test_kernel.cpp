@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
+#include "src/eos.hpp"
 #include "src/kernel.hpp"
 
 namespace {
@@ -82,3 +84,21 @@ TEST_P(KernelH, DerivativesConsistent) {
 }
 
 INSTANTIATE_TEST_SUITE_P(SeveralH, KernelH, ::testing::Values(0.01, 0.3, 1.0, 2.7));
+
+TEST(Eos, TaitPowMatchesPow) {
+  // Integer and half-integer exponents by multiplications: within a few ulp
+  // of std::pow over the densities a run meets; other exponents are std::pow.
+  for (const double e : {0.0, 1.0, 3.0, 7.0, 0.5, 3.5, 16.0}) {
+    for (double x = 0.5; x <= 2.0; x += 0.0137) {
+      const double ref = std::pow(x, e);
+      EXPECT_NEAR(sph::tait_pow(x, e), ref, 8 * std::numeric_limits<double>::epsilon() * ref)
+          << x << "^" << e;
+    }
+  }
+  EXPECT_EQ(sph::tait_pow(1.1, 7.3), std::pow(1.1, 7.3));
+  EXPECT_EQ(sph::tait_pow(1.1, 17.0), std::pow(1.1, 17.0));
+  sph::TaitEos eos;
+  eos.c0 = 30;
+  EXPECT_NEAR(eos.pressure(1010), eos.B() * (std::pow(1.01, 7.0) - 1), 1e-12 * eos.B());
+  EXPECT_NEAR(eos.sound_speed(1010), 30 * std::pow(1.01, 3.0), 1e-13);
+}
