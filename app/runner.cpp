@@ -3,6 +3,7 @@
 #include <omp.h>
 #include <sched.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <bit>
@@ -685,7 +686,10 @@ bool Runner::stop_requested() {
   // Signals arrive on any rank; the stop file is looked at by rank 0. All
   // ranks agree, in one reduction per step.
   bool stop = g_stop_signal != 0;
-  if (comm_.root() && opt_.write_outputs && fs::exists(out_ + "/STOP")) stop = true;
+  // stat(2) on a path made once: no allocation per step.
+  if (stop_path_.empty()) stop_path_ = out_ + "/STOP";
+  struct stat st {};
+  if (comm_.root() && opt_.write_outputs && ::stat(stop_path_.c_str(), &st) == 0) stop = true;
   return comm_.any(stop);
 }
 

@@ -152,6 +152,7 @@ class Runner {
   double refine_seconds_before_ = 0, rebalance_seconds_before_ = 0;  ///< from a restart
   void open_outputs(bool append);
   bool stop_requested();
+  std::string stop_path_;  ///< OUT/STOP
   std::uint64_t snapshot_index_ = 0;
   double imbalance_ = 1;
   bool refining_ = false;

@@ -163,9 +163,11 @@ void BlockDecomposition<Dim>::initial_partition(const Enumerator& scene) {
 template <int Dim>
 MigrationStats BlockDecomposition<Dim>::migrate_to_owners(ParticleSet<Dim>& ps, bool all_peers) {
   ps.drop_copies();
-  std::vector<int> peers = peers_;
+  std::vector<int>& peers = mig_peers_;  // scratch kept across steps
+  peers = peers_;
   bool need_all = all_peers;
-  std::vector<int> owner(ps.n_owned);
+  std::vector<int>& owner = owner_;  // scratch kept across steps
+  owner.resize(ps.n_owned);
   const auto n_owned = static_cast<std::int64_t>(ps.n_owned);
   const int me = rank();
 #pragma omp parallel for schedule(static) reduction(|| : need_all)
@@ -180,9 +182,10 @@ MigrationStats BlockDecomposition<Dim>::migrate_to_owners(ParticleSet<Dim>& ps, 
     for (int p = 0; p < size(); ++p)
       if (p != rank()) peers.push_back(p);
   }
-  CommPlan<Dim> plan;
+  CommPlan<Dim>& plan = migrate_plan_;
   plan.reset(peers);
-  std::vector<char> remove(ps.n_owned, 0);
+  std::vector<char>& remove = remove_;
+  remove.assign(ps.n_owned, 0);
   MigrationStats st;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (owner[i] == rank()) continue;
@@ -215,7 +218,7 @@ void BlockDecomposition<Dim>::exchange_halo(ParticleSet<Dim>& ps, double range, 
   std::array<double, Dim> L;
   for (int d = 0; d < Dim; ++d) L[static_cast<std::size_t>(d)] = geom_.upper[d] - geom_.lower[d];
   // Destinations of one particle: (rank, image) pairs, deduplicated.
-  std::vector<std::pair<int, int>> dest;
+  std::vector<std::pair<int, int>>& dest = dest_;
   int nimages = 1;
   for (int d = 0; d < Dim; ++d) nimages *= 3;
   update_border(range);

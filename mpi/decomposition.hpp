@@ -6,6 +6,7 @@
 
 #include <array>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "mpi/comm.hpp"
@@ -80,7 +81,12 @@ class BlockDecomposition final : public Decomposition<Dim> {
   CommPlan<Dim> halo_;
   double range_ = 0;
   std::vector<char> border_;
-  std::vector<char> scan_;  ///< exchange_halo: the owned particles in border blocks
+  std::vector<char> scan_;    ///< exchange_halo: the owned particles in border blocks
+  std::vector<int> owner_;    ///< migrate_to_owners: owner of each owned particle
+  std::vector<char> remove_;  ///< migrate_to_owners: sent particles
+  CommPlan<Dim> migrate_plan_;
+  std::vector<int> mig_peers_;
+  std::vector<std::pair<int, int>> dest_;  ///< exchange_halo: one particle's (rank, image) pairs
   std::array<std::int64_t, Dim> border_reach_{};
   bool fail_partition_ = false;
 };

@@ -59,11 +59,12 @@ template <int Dim>
 void execute(const Comm& comm, CommPlan<Dim>& plan, ParticleSet<Dim>& ps, unsigned uses,
              std::size_t dst_begin, bool exchange_counts, int tag) {
   const std::size_t P = plan.peers.size();
-  std::vector<MPI_Request> req;
-  req.reserve(2 * P);  // grows when messages are split
+  thread_local std::vector<MPI_Request> req;  // grows when messages are split
+  req.clear();
   if (exchange_counts) {
     plan.recv_count.assign(P, 0);
-    std::vector<std::uint64_t> scount(P);
+    std::vector<std::uint64_t>& scount = plan.send_count;
+    scount.resize(P);
     for (std::size_t p = 0; p < P; ++p) scount[p] = plan.send_index[p].size();
     for (std::size_t p = 0; p < P; ++p) {
       req.emplace_back();
@@ -81,7 +82,10 @@ void execute(const Comm& comm, CommPlan<Dim>& plan, ParticleSet<Dim>& ps, unsign
   // counts are int): same source, tag and communicator, so MPI's
   // non-overtaking rule delivers the pieces in order.
   const std::size_t piece = max_message_bytes();
-  std::vector<std::vector<char>> sbuf(P), rbuf(P);
+  auto& sbuf = plan.sbuf;
+  auto& rbuf = plan.rbuf;
+  sbuf.resize(P);
+  rbuf.resize(P);
   for (std::size_t p = 0; p < P; ++p) {
     rbuf[p].resize(plan.recv_count[p] * eb);
     for_each_piece(rbuf[p].size(), piece, [&](std::size_t at, std::size_t n) {
@@ -99,7 +103,7 @@ void execute(const Comm& comm, CommPlan<Dim>& plan, ParticleSet<Dim>& ps, unsign
                 &req.back());
     });
   }
-  std::vector<char> self;
+  std::vector<char>& self = plan.self_buf;
   pack(ps, plan.self_index, plan.self_shift, uses, self);
   MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
 

@@ -25,10 +25,22 @@ struct CommPlan {
   std::vector<std::uint64_t> recv_count;  ///< per peer
   std::size_t received = 0;               ///< total entries appended (peers + self)
 
+  // execute()'s buffers, kept with the plan so that a plan reused every
+  // step (the halo's) allocates nothing once they have grown.
+  std::vector<std::uint64_t> send_count;
+  std::vector<std::vector<char>> sbuf, rbuf;
+  std::vector<char> self_buf;
+
+  /// A new plan for `new_peers`; the capacity of the per-peer lists and of
+  /// the buffers is kept when the peers are the same.
   void reset(const std::vector<int>& new_peers) {
-    peers = new_peers;
-    send_index.assign(peers.size(), {});
-    send_shift.assign(peers.size(), {});
+    if (new_peers != peers) {
+      peers = new_peers;
+      send_index.assign(peers.size(), {});
+      send_shift.assign(peers.size(), {});
+    }
+    for (auto& v : send_index) v.clear();
+    for (auto& v : send_shift) v.clear();
     self_index.clear();
     self_shift.clear();
     recv_count.assign(peers.size(), 0);

@@ -227,11 +227,13 @@ class CellList {
   /// one stencil, one ranges_of per cell for all its particles.
   struct Stencil {
     double R = -1;
+    double cell = 0;                 ///< the cell size it was made for
     std::vector<IVec<Dim>> row;      ///< offset of the row (last component 0)
     std::vector<std::int64_t> half;  ///< cells on each side along the last axis
   };
   void make_stencil(double R, Stencil& st) const {
     st.R = R;
+    st.cell = size_;
     st.row.clear();
     st.half.clear();
     if (!(R > 0)) return;

@@ -28,8 +28,11 @@
 // once per evaluation, never tested per pair.
 #pragma once
 
+#include <omp.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -216,6 +219,8 @@ class PairLoop {
 
   template <bool AV, bool Laminar, Diffusion DD, bool Shift>
   StepLimits run(ParticleSet<Dim>& ps, const PhysicsParams& phys, const V& g, const TaitEos& eos) {
+    if (scratch_.size() < static_cast<std::size_t>(omp_get_max_threads()))
+      scratch_.resize(static_cast<std::size_t>(omp_get_max_threads()));
     const auto& ord = cells_->order();
     const auto n = static_cast<std::int64_t>(ord.size());
     double dt_cv = 1e300, dt_force = 1e300;
@@ -229,13 +234,15 @@ class PairLoop {
       // in cell order), then one flat loop per particle: the sums stay in
       // registers. A per-point query cost 19 % of the loop.
       // The stencil of a radius is cached (a few radii: one per pair of levels).
-      using Range = typename CellList<Dim>::Range;
+      // Per-thread scratch kept across evaluations (no allocation per step);
+      // a cached stencil is valid for its R and the cell size it was made for.
       using Stencil = typename CellList<Dim>::Stencil;
-      constexpr int kStencils = 8;
-      Stencil stencils[kStencils];
-      int next_stencil = 0;
+      Scratch& sc = scratch_[static_cast<std::size_t>(omp_get_thread_num())];
+      auto& stencils = sc.stencils;
+      int& next_stencil = sc.next;
+      auto& buf = sc.buf;
+      const double cell = cells_->cell_size();
       const Stencil* st = nullptr;
-      std::vector<Range> buf;
       IVec<Dim> last_c = IVec<Dim>::Constant(std::numeric_limits<std::int64_t>::min());
       double last_R = -1;
       int nr = 0;
@@ -260,10 +267,10 @@ class PairLoop {
           if (R != last_R) {
             st = nullptr;
             for (const Stencil& c : stencils)
-              if (c.R == R) st = &c;
+              if (c.R == R && c.cell == cell) st = &c;
             if (!st) {
-              Stencil& c = stencils[next_stencil];
-              next_stencil = (next_stencil + 1) % kStencils;
+              Stencil& c = stencils[static_cast<std::size_t>(next_stencil)];
+              next_stencil = (next_stencil + 1) % static_cast<int>(stencils.size());
               cells_->make_stencil(R, c);
               st = &c;
             }
@@ -375,6 +382,14 @@ class PairLoop {
     return lim;
   }
 
+  /// One thread's stencil cache (a few radii: one per pair of levels) and
+  /// range buffer.
+  struct Scratch {
+    std::array<typename CellList<Dim>::Stencil, 8> stencils;
+    int next = 0;
+    std::vector<typename CellList<Dim>::Range> buf;
+  };
+  std::vector<Scratch> scratch_;
   const CellList<Dim>* cells_ = nullptr;
   std::vector<V> x_, v_, vv_, grad_;
   std::vector<double> m_, h_, rho_, pr_, c_, wd_;

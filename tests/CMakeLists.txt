@@ -44,6 +44,13 @@ add_test(NAME probes_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/probes_res
 set_tests_properties(probes_restart PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "restart;system")
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS system)
+# No allocation per step: a malloc-counting shim around a one-rank run.
+add_library(malloc_count SHARED malloc_count.c)
+target_link_libraries(malloc_count PRIVATE ${CMAKE_DL_LIBS})
+add_test(NAME alloc_per_step COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/alloc_per_step.sh $<TARGET_FILE:splitsph>
+                                     ${CMAKE_SOURCE_DIR} $<TARGET_FILE:malloc_count>)
+set_tests_properties(alloc_per_step PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS system)
+
 # More threads than a rank's cores: one warning naming the binding to use.
 add_test(NAME threads_binding COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threads_binding.sh $<TARGET_FILE:splitsph>
                                       ${CMAKE_SOURCE_DIR})
