@@ -47,8 +47,11 @@ class CellList {
   /// paper's dynamic dam break (h/dx 1, alpha 0.5) ran in 9.3 s with f = 3/4,
   /// 9.4 s with 1 and 10.5 s with 1/2; the unrefined 230,400-particle dam
   /// break at the same speed within 3 % for f = 1, 2/3 and 1/2.
+  /// In 3D every factor is halved: a 5^3 stencil of cells of h tests 3.1
+  /// candidates per neighbour, cells of h/2 2.0 (test_cell_list; the 3D
+  /// mixed-level sizes are not tuned yet: the runner is 2D).
   static double default_cell_size(double h_min, double h_max) {
-    const double f = h_min == h_max ? 1.0 : (h_max <= 2 * h_min ? 0.75 : 0.5);
+    const double f = (Dim == 3 ? 0.5 : 1.0) * (h_min == h_max ? 1.0 : (h_max <= 2 * h_min ? 0.75 : 0.5));
     return f * std::max(h_min, 0.25 * h_max) * (1 + 1e-6);
   }
 

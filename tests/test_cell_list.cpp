@@ -170,3 +170,70 @@ TEST(CellList, FewCandidatesPerNeighbourAtEveryLevel) {
       }
   }
 }
+
+namespace {
+using V3 = sph::Vec<3>;
+
+/// 3D: brute force against the cell list, levels 0-3 mixed, two cell sizes.
+void check3(std::size_t n, std::uint32_t seed, double cell_over_hmax) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<V3> x(n);
+  std::vector<std::uint64_t> id(n);
+  std::vector<double> h(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = V3(u(rng), u(rng), u(rng));
+    h[i] = 0.08 * std::pow(kAlpha, static_cast<double>(i % 4));
+    id[i] = (i * 2654435761u) % 1000003u;
+  }
+  const double hmax = *std::max_element(h.begin(), h.end());
+  sph::CellList<3> cl;
+  cl.build(x, id, h, n, V3::Constant(-0.1), cell_over_hmax * hmax);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::set<std::size_t> brute, found;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double hij = 0.5 * (h[i] + h[j]);
+      if (j != i && (x[i] - x[j]).squaredNorm() < 4 * hij * hij) brute.insert(j);
+    }
+    cl.for_each_candidate(x, h, i, [&](std::uint32_t j) {
+      const double hij = 0.5 * (h[i] + h[j]);
+      if (j != i && (x[i] - x[j]).squaredNorm() < 4 * hij * hij) found.insert(j);
+    });
+    ASSERT_EQ(found, brute) << "particle " << i << ", cell " << cell_over_hmax << " h_max";
+  }
+}
+}  // namespace
+
+TEST(CellList, MatchesBruteForce3D) {
+  for (const double c : {0.4, 1.0}) check3(1500, 3, c);
+}
+
+TEST(CellList, FewCandidatesPerNeighbour3D) {
+  // A cubic lattice at one level (h = 1.3 dx): the 3D default cell size must
+  // keep the candidates per true neighbour at or below 2.5 too.
+  const double dx = 0.05, h = 1.3 * dx;
+  std::vector<V3> x;
+  std::vector<std::uint64_t> id;
+  std::vector<double> hh;
+  for (int a = 0; a < 30; ++a)
+    for (int b = 0; b < 30; ++b)
+      for (int c = 0; c < 30; ++c) {
+        x.emplace_back((a + 0.5) * dx, (b + 0.5) * dx, (c + 0.5) * dx);
+        id.push_back(id.size());
+        hh.push_back(h);
+      }
+  sph::CellList<3> cl;
+  cl.build(x, id, hh, x.size(), V3::Zero(), sph::CellList<3>::default_cell_size(h, h));
+  double cand = 0, nb = 0;
+  const double lo = 4 * h, hi = 30 * dx - 4 * h;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (x[i].minCoeff() < lo || x[i].maxCoeff() > hi) continue;
+    cl.for_each_candidate(x, hh, i, [&](std::uint32_t j) {
+      if (j == i) return;
+      cand += 1;
+      if ((x[i] - x[j]).squaredNorm() < 4 * h * h) nb += 1;
+    });
+  }
+  std::printf("  3D lattice: %.2f candidates per neighbour\n", cand / nb);
+  EXPECT_LE(cand / nb, 2.5);
+}
