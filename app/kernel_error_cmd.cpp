@@ -1,6 +1,7 @@
 // `splitsph kernel-error` (see the header).
 #include "app/kernel_error_cmd.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -58,7 +59,12 @@ int kernel_error_main(const KernelErrorOptions& opt) {
   }
 
   const auto t0 = std::chrono::steady_clock::now();
-  const refine::KernelErrorMap map = refine::kernel_error_map(opt.h_over_dx, opt.step);
+  if (opt.dimension != 2 && opt.dimension != 3) {
+    std::fprintf(stderr, "kernel-error: dimension must be 2 or 3; got %d\n", opt.dimension);
+    return 1;
+  }
+  const int D = opt.dimension;
+  const refine::KernelErrorMap map = refine::kernel_error_map(opt.h_over_dx, opt.step, {}, D);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const fs::path csv = dir / "kernel_error.csv";
@@ -77,16 +83,23 @@ int kernel_error_main(const KernelErrorOptions& opt) {
     }
   }
 
-  std::printf("kernel gradient error (eq. 11), h0/d_ref = %g, E in units of d_ref^-4, threshold %g\n",
-              opt.h_over_dx, refine::kFig1Threshold);
+  if (D == 2)
+    std::printf("kernel gradient error (eq. 11), h0/d_ref = %g, E in units of d_ref^-4, threshold %g\n",
+                opt.h_over_dx, refine::kFig1Threshold);
+  else
+    std::printf(
+        "kernel gradient error (eq. 11), 3D cube pattern (8 daughters), h0/d_ref = %g, E in units of "
+        "d_ref^-5 (no published threshold in 3D)\n",
+        opt.h_over_dx);
   std::printf("  %zu grid points (step %g) in %.2f s -> %s\n", map.points.size(), opt.step, seconds,
               csv.c_str());
   for (const auto& [e, a] : {std::pair{0.5, 0.5}, std::pair{0.55, 0.7}}) {
-    const double e0 = refine::kernel_gradient_error(e, a, opt.h_over_dx, HCase::H0);
-    const double e1 = refine::kernel_gradient_error(e, a, opt.h_over_dx, HCase::AlphaH0);
-    std::printf(
-        "  (eps, alpha) = (%.2f, %.2f): E[h=h0] = %.5f, E[h=alpha h0] = %.5f%s\n", e, a, e0, e1,
-        (e0 < refine::kFig1Threshold && e1 < refine::kFig1Threshold) ? "  (both below threshold)" : "");
+    const double e0 = refine::kernel_gradient_error(e, a, opt.h_over_dx, HCase::H0, {}, D);
+    const double e1 = refine::kernel_gradient_error(e, a, opt.h_over_dx, HCase::AlphaH0, {}, D);
+    std::printf("  (eps, alpha) = (%.2f, %.2f): E[h=h0] = %.5f, E[h=alpha h0] = %.5f%s\n", e, a, e0, e1,
+                (D == 2 && e0 < refine::kFig1Threshold && e1 < refine::kFig1Threshold)
+                    ? "  (both below threshold)"
+                    : "");
   }
   const refine::SelectionRule rule;
   const auto sel = refine::select_refinement_parameters(map, rule);
@@ -94,7 +107,7 @@ int kernel_error_main(const KernelErrorOptions& opt) {
     std::printf(
         "  selected (min max(E) over eps in [%g, %g], alpha <= %g): (%.3f, %.3f), E = %.5f / %.5f%s\n",
         rule.eps_min, rule.eps_max, rule.alpha_max, sel->point.epsilon, sel->point.alpha, sel->point.error_h0,
-        sel->point.error_alpha_h0, sel->below_threshold ? "" : "  (NOT below threshold)");
+        sel->point.error_alpha_h0, (D == 3 || sel->below_threshold) ? "" : "  (NOT below threshold)");
   } else {
     std::printf("  selected: none (no grid point within the rule's bounds)\n");
   }
@@ -106,9 +119,13 @@ int kernel_error_main(const KernelErrorOptions& opt) {
     return 2;
   }
   const fs::path png = dir / "kernel_error.png";
+  // 3D: no published threshold; the map shades E below the selected
+  // point's larger error (the level the selection rule reached).
+  const double level = D == 2 ? refine::kFig1Threshold
+                              : (sel ? std::max(sel->point.error_h0, sel->point.error_alpha_h0) : 1.0);
   std::string cmd = "/usr/bin/python3 " + shell_quote(tools + "/plot_kernel_error.py") + " " +
                     shell_quote(csv.string()) + " " + shell_quote(png.string()) + " --h-over-dx " +
-                    fmt(opt.h_over_dx) + " --threshold " + fmt(refine::kFig1Threshold);
+                    fmt(opt.h_over_dx) + " --threshold " + fmt(level) + " --dimension " + std::to_string(D);
   if (sel) cmd += " --selected " + fmt(sel->point.epsilon) + " " + fmt(sel->point.alpha);
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {

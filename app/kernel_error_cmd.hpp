@@ -22,6 +22,7 @@ struct KernelErrorOptions {
   /// is one `--h-over-dx 1.3` away.
   double h_over_dx = refine::kFig1HOverDref;
   double step = 0.025;  ///< grid step in eps and alpha
+  int dimension = 2;    ///< 2: square pattern; 3: cube pattern (E in d_ref^-5)
   std::string out_dir = "out/kernel_error";
   bool png = true;  ///< run the plotting script
 };

@@ -1,6 +1,6 @@
 // splitsph: command line (DESIGN.md "Interfaces the outside relies on").
 //   splitsph run CASE.yaml [--out DIR] [--set key.path=value ...] [--threads N]
-//   splitsph kernel-error [--h-over-dx X] [--step S] [--out DIR]
+//   splitsph kernel-error [--h-over-dx X] [--step S] [--dimension 2|3] [--out DIR]
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
@@ -35,6 +35,9 @@ int main(int argc, char** argv) {
     cmd_ke->add_option("--h-over-dx", ke.h_over_dx, "h0 / d_ref of the parent particle")
         ->capture_default_str();
     cmd_ke->add_option("--step", ke.step, "grid step in epsilon and alpha")->capture_default_str();
+    cmd_ke->add_option("--dimension", ke.dimension, "2: square pattern (4 daughters); 3: cube pattern (8)")
+        ->check(CLI::IsMember({2, 3}))
+        ->capture_default_str();
     cmd_ke->add_option("--out", ke.out_dir, "output folder")->capture_default_str();
     bool no_png = false;
     cmd_ke->add_flag("--no-png", no_png, "write the CSV only");

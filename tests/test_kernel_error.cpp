@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <utility>
 
@@ -154,6 +155,69 @@ TEST(KernelError, MapAndSelection) {
 
   // Bounds nothing satisfies: no selection.
   EXPECT_FALSE(select_refinement_parameters(map, {0.4, 0.6, 0.01}).has_value());
+}
+
+/// 3D reference: uniform 3-point Gauss over the full cube [-R, R]^3, no
+/// symmetry, no breakpoints, the 8 daughters at (+-s, +-s, +-s).
+double brute_force_3d(double eps, double alpha, double r, HCase which, int cells) {
+  using K = CubicSpline<3>;
+  const double h0 = r, hx = (which == HCase::H0) ? h0 : alpha * h0;
+  const double hp = 0.5 * (hx + h0), hd = 0.5 * (hx + alpha * h0), s = 0.5 * eps;
+  const double R = std::max(2.0 * hp, s + 2.0 * hd);
+  const double gx3[3] = {-std::sqrt(0.6), 0.0, std::sqrt(0.6)}, gw3[3] = {5.0 / 9, 8.0 / 9, 5.0 / 9};
+  const double dcell = 2.0 * R / cells;
+  double sum = 0.0;
+  for (int i = 0; i < cells; ++i)
+    for (int j = 0; j < cells; ++j)
+      for (int k = 0; k < cells; ++k)
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b)
+            for (int c = 0; c < 3; ++c) {
+              const double x[3] = {-R + dcell * (i + 0.5 + 0.5 * gx3[a]),
+                                   -R + dcell * (j + 0.5 + 0.5 * gx3[b]),
+                                   -R + dcell * (k + 0.5 + 0.5 * gx3[c])};
+              const double fp = K::F(std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]), hp);
+              double g[3] = {x[0] * fp, x[1] * fp, x[2] * fp};
+              for (int d = 0; d < 8; ++d) {
+                double dx[3], d2 = 0;
+                for (int ax = 0; ax < 3; ++ax) {
+                  dx[ax] = x[ax] - (((d >> ax) & 1) ? -s : s);
+                  d2 += dx[ax] * dx[ax];
+                }
+                const double fd = 0.125 * K::F(std::sqrt(d2), hd);
+                for (int ax = 0; ax < 3; ++ax) g[ax] -= dx[ax] * fd;
+              }
+              sum += gw3[a] * gw3[b] * gw3[c] * (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+            }
+  return sum * 0.125 * dcell * dcell * dcell;
+}
+
+TEST(KernelError, CubePatternIn3D) {
+  // The 3D cube pattern (issue 12): the no-op split gives 0; the exact length
+  // scaling E(eps, alpha, r) r^5 = E(eps/r, alpha, 1); the default rule
+  // within 1e-5 relative of a finer one; the orthant-and-breakpoint rule
+  // against a uniform rule over the whole cube (which converges slowly
+  // across the kinks, to 1e-4); and the paper's preference holds in 3D too at
+  // h0 = d_ref: (0.55, 0.7) errs far less than (0.5, 0.5) in both cases.
+  EXPECT_LT(kernel_gradient_error(0.0, 1.0, 1.0, HCase::H0, {}, 3), 1e-25);
+  const double r = 1.3;
+  EXPECT_NEAR(kernel_gradient_error(0.6, 0.6, r, HCase::H0, {8, 5}, 3) * std::pow(r, 5),
+              kernel_gradient_error(0.6 / r, 0.6, 1.0, HCase::H0, {8, 5}, 3),
+              1e-10 * kernel_gradient_error(0.6 / r, 0.6, 1.0, HCase::H0, {8, 5}, 3));
+  for (const double hr : {1.0, 1.3})
+    for (const HCase c : {HCase::H0, HCase::AlphaH0}) {
+      const double e = kernel_gradient_error(0.55, 0.7, hr, c, {}, 3);
+      const double fine = kernel_gradient_error(0.55, 0.7, hr, c, {12, 6}, 3);
+      EXPECT_NEAR(e, fine, 1e-5 * fine) << "h/d_ref " << hr;
+    }
+  const double e = kernel_gradient_error(0.5, 0.6, 1.0, HCase::AlphaH0, {}, 3);
+  const double bf = brute_force_3d(0.5, 0.6, 1.0, HCase::AlphaH0, 28);
+  std::printf("  3D: E(0.5, 0.6) = %.8g, uniform rule %.8g (%.1e relative)\n", e, bf, std::abs(bf - e) / e);
+  EXPECT_NEAR(bf, e, 1e-4 * e);  // measured 5.6e-6
+  for (const HCase c : {HCase::H0, HCase::AlphaH0})
+    EXPECT_LT(10 * kernel_gradient_error(0.55, 0.7, 1.0, c, {}, 3),
+              kernel_gradient_error(0.5, 0.5, 1.0, c, {}, 3));
+  EXPECT_THROW(kernel_gradient_error(0.5, 0.5, 1.0, HCase::H0, {}, 4), std::invalid_argument);
 }
 
 TEST(KernelError, RejectsBadArguments) {

@@ -41,6 +41,8 @@ def main():
     ap.add_argument("--h-over-dx", type=float, default=None)
     ap.add_argument("--threshold", type=float, default=0.009)
     ap.add_argument("--selected", type=float, nargs=2, metavar=("EPS", "ALPHA"), default=None)
+    ap.add_argument("--dimension", type=int, choices=(2, 3), default=2,
+                    help="3: the cube pattern (E in d_ref^-5; the threshold is then a level, not the paper's)")
     args = ap.parse_args()
 
     eps, alpha, err = load(args.csv)
@@ -71,8 +73,12 @@ def main():
         ax.set_aspect("equal")
     axes[0].set_ylabel(r"smoothing ratio $\alpha$")
     axes[1].legend(loc="lower right", fontsize=8)
-    fig.colorbar(mesh, ax=axes, extend="both", label=r"$\log_{10} E$  [$d_{ref}^{-4}$]", shrink=0.9)
+    unit = r"$d_{ref}^{-5}$" if args.dimension == 3 else r"$d_{ref}^{-4}$"
+    fig.colorbar(mesh, ax=axes, extend="both", label=r"$\log_{10} E$  [" + unit + "]", shrink=0.9)
     sup = "Kernel gradient error, eq. 11 (orange dashed: below threshold in both cases)"
+    if args.dimension == 3:
+        sup = ("Kernel gradient error, 3D cube pattern (orange dashed: below the selected point's level "
+               "in both cases)")
     if args.h_over_dx is not None:
         sup += f", $h_0/d_{{ref}}$ = {args.h_over_dx:g}"
     fig.suptitle(sup)

@@ -16,8 +16,6 @@
 namespace sph::refine {
 namespace {
 
-using Kernel = CubicSpline<2>;
-
 /// Gauss–Legendre nodes and weights on [-1, 1] (Newton on P_n, start from the
 /// Chebyshev-like guess cos(pi (i - 1/4) / (n + 1/2))); accurate to round-off.
 struct GaussLegendre {
@@ -104,7 +102,98 @@ std::vector<Piece> make_pieces(const std::array<Projected, 3>& k, double R, int 
 
 }  // namespace
 
-double kernel_gradient_error(double eps, double alpha, double h_over_dref, HCase which, const Quadrature& q) {
+namespace {
+
+/// E of the square (2D, 4 daughters) or cube (3D, 8 daughters) pattern:
+/// the integrand has the pattern's reflection symmetry in every axis, so E
+/// is 2^Dim times the integral over the positive orthant [0, R]^Dim.
+template <int Dim>
+double gradient_error(double eps, double alpha, double h_over_dref, HCase which, const Quadrature& q) {
+  using K = CubicSpline<Dim>;
+  constexpr int kDaughters = 1 << Dim;
+  constexpr double kShare = 1.0 / kDaughters;
+  // Lengths in units of d_ref (header): h0 = h/d_ref, half side s = eps/2.
+  const double h0 = h_over_dref;
+  const double hx = (which == HCase::H0) ? h0 : alpha * h0;  // h(x)
+  const double hp = 0.5 * (hx + h0);                         // symmetrised parent h
+  const double hd = 0.5 * (hx + alpha * h0);                 // symmetrised daughter h
+  const double s = 0.5 * eps;
+
+  // Projections on every axis: parent at 0, daughters at +s and -s.
+  const std::array<Projected, 3> proj{{{0.0, hp}, {s, hd}, {-s, hd}}};
+  const double R = std::max(2.0 * hp, s + 2.0 * hd);
+  const std::vector<Piece> pieces = make_pieces(proj, R, q.cells_per_h);
+
+  const GaussLegendre gl(q.gauss_points);
+  const std::size_t ng = gl.x.size();
+
+  // Integrand: |grad W_n - sum_d share grad W_d|^2; grad W(x - x_j, h) = (x - x_j) F(r, h).
+  const auto integrand = [&](const std::array<double, Dim>& x) {
+    double r2 = 0;
+    for (int a = 0; a < Dim; ++a) r2 += x[a] * x[a];
+    const double fp = K::F(std::sqrt(r2), hp);
+    std::array<double, Dim> g;
+    for (int a = 0; a < Dim; ++a) g[a] = x[a] * fp;
+    for (int d = 0; d < kDaughters; ++d) {
+      std::array<double, Dim> dx;
+      double d2 = 0;
+      for (int a = 0; a < Dim; ++a) {
+        dx[a] = x[a] - ((d >> a) & 1 ? -s : s);
+        d2 += dx[a] * dx[a];
+      }
+      const double fd = kShare * K::F(std::sqrt(d2), hd);
+      for (int a = 0; a < Dim; ++a) g[a] -= dx[a] * fd;
+    }
+    double e = 0;
+    for (int a = 0; a < Dim; ++a) e += g[a] * g[a];
+    return e;
+  };
+
+  // Tensor-product cells; a cell no kernel reaches is skipped: the parent
+  // needs bit 0 on every axis, a daughter one of bits 1, 2 on every axis.
+  double total = 0.0;
+  std::array<const Piece*, Dim> cell{};
+  std::array<double, Dim> x{};
+  auto over_cells = [&](auto&& self, int axis) -> void {
+    if (axis == Dim) {
+      bool parent = true, daughter = true;
+      for (int a = 0; a < Dim; ++a) {
+        parent = parent && (cell[a]->mask & 1u);
+        daughter = daughter && (cell[a]->mask & 6u);
+      }
+      if (!parent && !daughter) return;
+      // Gauss points of the cell, axis by axis.
+      double sum = 0.0;
+      std::array<std::size_t, Dim> gi{};
+      while (true) {
+        double w = 1.0;
+        for (int a = 0; a < Dim; ++a) {
+          const double c = 0.5 * (cell[a]->a + cell[a]->b), hw = 0.5 * (cell[a]->b - cell[a]->a);
+          x[a] = c + hw * gl.x[gi[a]];
+          w *= gl.w[gi[a]] * hw;
+        }
+        sum += w * integrand(x);
+        int a = Dim - 1;
+        while (a >= 0 && gi[a] + 1 == ng) gi[a--] = 0;
+        if (a < 0) break;
+        ++gi[a];
+      }
+      total += sum;
+      return;
+    }
+    for (const Piece& p : pieces) {
+      cell[axis] = &p;
+      self(self, axis + 1);
+    }
+  };
+  over_cells(over_cells, 0);
+  return static_cast<double>(1 << Dim) * total;
+}
+
+}  // namespace
+
+double kernel_gradient_error(double eps, double alpha, double h_over_dref, HCase which, const Quadrature& q,
+                             int dimension) {
   if (!(eps >= 0.0) || !(alpha > 0.0) || !(h_over_dref > 0.0))
     throw std::invalid_argument(
         "kernel_gradient_error: need eps >= 0, alpha > 0, h/d_ref > 0; got eps=" + std::to_string(eps) +
@@ -113,60 +202,10 @@ double kernel_gradient_error(double eps, double alpha, double h_over_dref, HCase
     throw std::invalid_argument(
         "kernel_gradient_error: need cells_per_h >= 1, 1 <= gauss_points <= 16; got " +
         std::to_string(q.cells_per_h) + ", " + std::to_string(q.gauss_points));
-
-  // Lengths in units of d_ref (header): h0 = h/d_ref, half side s = eps/2.
-  const double h0 = h_over_dref;
-  const double hx = (which == HCase::H0) ? h0 : alpha * h0;  // h(x)
-  const double hp = 0.5 * (hx + h0);                         // symmetrised parent h
-  const double hd = 0.5 * (hx + alpha * h0);                 // symmetrised daughter h
-  const double s = 0.5 * eps;
-
-  // Projections on either axis: parent at 0, daughters at +s and -s.
-  const std::array<Projected, 3> proj{{{0.0, hp}, {s, hd}, {-s, hd}}};
-  const double R = std::max(2.0 * hp, s + 2.0 * hd);
-  const std::vector<Piece> pieces = make_pieces(proj, R, q.cells_per_h);
-
-  const GaussLegendre gl(q.gauss_points);
-  const std::size_t ng = gl.x.size();
-
-  // Integrand: |∇W_n − ¼ Σ_d ∇W_d|² [d_ref^-6]; ∇W(x − x_j, h) = (x − x_j) F(r, h).
-  const auto integrand = [&](double x, double y) {
-    const double fp = Kernel::F(std::hypot(x, y), hp);
-    double gx = x * fp, gy = y * fp;
-    for (const double cx : {s, -s}) {
-      for (const double cy : {s, -s}) {
-        const double dx = x - cx, dy = y - cy;
-        const double fd = 0.25 * Kernel::F(std::hypot(dx, dy), hd);
-        gx -= dx * fd;
-        gy -= dy * fd;
-      }
-    }
-    return gx * gx + gy * gy;
-  };
-
-  double total = 0.0;
-  for (const Piece& px : pieces) {
-    const double cxm = 0.5 * (px.a + px.b), hxw = 0.5 * (px.b - px.a);
-    double row = 0.0;
-    for (const Piece& py : pieces) {
-      // Skip cells no kernel reaches: parent needs bit 0 in both axes, a
-      // daughter one of bits 1, 2 in both.
-      const bool parent = (px.mask & 1u) && (py.mask & 1u);
-      const bool daughter = (px.mask & 6u) && (py.mask & 6u);
-      if (!parent && !daughter) continue;
-      const double cym = 0.5 * (py.a + py.b), hyw = 0.5 * (py.b - py.a);
-      double cell = 0.0;
-      for (std::size_t i = 0; i < ng; ++i) {
-        const double x = cxm + hxw * gl.x[i];
-        double col = 0.0;
-        for (std::size_t j = 0; j < ng; ++j) col += gl.w[j] * integrand(x, cym + hyw * gl.x[j]);
-        cell += gl.w[i] * col;
-      }
-      row += cell * hyw;
-    }
-    total += row * hxw;
-  }
-  return 4.0 * total;  // four quadrants (D4 symmetry of the pattern)
+  if (dimension == 2) return gradient_error<2>(eps, alpha, h_over_dref, which, q);
+  if (dimension == 3) return gradient_error<3>(eps, alpha, h_over_dref, which, q);
+  throw std::invalid_argument("kernel_gradient_error: dimension must be 2 or 3; got " +
+                              std::to_string(dimension));
 }
 
 double grid_value(int i, double step) {
@@ -176,12 +215,13 @@ double grid_value(int i, double step) {
   return static_cast<double>(i) * step;
 }
 
-KernelErrorMap kernel_error_map(double h_over_dref, double step, const Quadrature& q) {
+KernelErrorMap kernel_error_map(double h_over_dref, double step, const Quadrature& q, int dimension) {
   if (!(step > 0.0) || step > 1.0)
     throw std::invalid_argument("kernel_error_map: need 0 < step <= 1; got " + std::to_string(step));
   KernelErrorMap map;
   map.h_over_dref = h_over_dref;
   map.step = step;
+  map.dimension = dimension;
   map.n = static_cast<int>(std::floor(1.0 / step + 1e-9));
   const std::size_t n = static_cast<std::size_t>(map.n);
   map.points.resize(n * n);
@@ -194,8 +234,8 @@ KernelErrorMap kernel_error_map(double h_over_dref, double step, const Quadratur
     KernelErrorPoint& p = map.points[static_cast<std::size_t>(k)];
     p.epsilon = grid_value(ie, step);
     p.alpha = grid_value(ia, step);
-    p.error_h0 = kernel_gradient_error(p.epsilon, p.alpha, h_over_dref, HCase::H0, q);
-    p.error_alpha_h0 = kernel_gradient_error(p.epsilon, p.alpha, h_over_dref, HCase::AlphaH0, q);
+    p.error_h0 = kernel_gradient_error(p.epsilon, p.alpha, h_over_dref, HCase::H0, q, dimension);
+    p.error_alpha_h0 = kernel_gradient_error(p.epsilon, p.alpha, h_over_dref, HCase::AlphaH0, q, dimension);
   }
   return map;
 }

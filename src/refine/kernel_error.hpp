@@ -64,11 +64,15 @@ inline constexpr double kFig1HOverDref = 1.0;
 /// The threshold of the paper's Fig. 1 [d_ref^-4].
 inline constexpr double kFig1Threshold = 0.009;
 
-/// Kernel gradient error E of eq. 11 [d_ref^-4] for the 2D cubic spline.
-/// Preconditions: eps >= 0, alpha > 0, h_over_dref > 0 (throws
-/// std::invalid_argument otherwise).
+/// Kernel gradient error E of eq. 11 [d_ref^-4] for the 2D cubic spline
+/// (square pattern, 4 daughters, share 1/4), or with dimension 3 for the 3D
+/// cubic spline and the cube pattern (8 daughters at (+-s, +-s, +-s), share
+/// 1/8; E in d_ref^-5, exact scaling E(eps, alpha, r) r^5 = E(eps/r,
+/// alpha, 1)). The paper's threshold is a 2D figure: none is published for
+/// 3D. Preconditions: eps >= 0, alpha > 0, h_over_dref > 0, dimension 2 or
+/// 3 (throws std::invalid_argument otherwise).
 double kernel_gradient_error(double eps, double alpha, double h_over_dref, HCase which,
-                             const Quadrature& q = {});
+                             const Quadrature& q = {}, int dimension = 2);
 
 /// One grid point of the map.
 struct KernelErrorPoint {
@@ -85,6 +89,7 @@ struct KernelErrorPoint {
 /// otherwise as i·step. Points are ordered eps-major (eps outer, alpha inner).
 struct KernelErrorMap {
   double h_over_dref = 0;
+  int dimension = 2;
   double step = 0;
   int n = 0;  ///< grid points per axis
   std::vector<KernelErrorPoint> points;
@@ -100,7 +105,8 @@ double grid_value(int i, double step);
 
 /// Computes the map; parallel over grid points with OpenMP when compiled with
 /// it (each E is independent; the result does not depend on the thread count).
-KernelErrorMap kernel_error_map(double h_over_dref, double step = 0.025, const Quadrature& q = {});
+KernelErrorMap kernel_error_map(double h_over_dref, double step = 0.025, const Quadrature& q = {},
+                                int dimension = 2);
 
 /// Selection rule for (eps, alpha) (paper sec. 3.5: small E in both cases,
 /// alpha not too large, eps neither clumped nor spaced out):
