@@ -1,5 +1,5 @@
 # Benchmarks: built with the project, never run by ctest.
-add_executable(bench_throughput bench_throughput.cpp bare_loop.cpp)
+add_executable(bench_throughput bench_throughput.cpp bare_loop.cpp bare_loop_3d.cpp)
 target_link_libraries(bench_throughput PRIVATE sph_app)
 target_compile_definitions(bench_throughput PRIVATE SPLITSPH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_include_directories(bench_throughput PRIVATE ${CMAKE_SOURCE_DIR})
@@ -7,3 +7,6 @@ add_executable(bench_partition bench_partition.cpp)
 target_link_libraries(bench_partition PRIVATE sph_io)
 add_executable(bench_checkpoint bench_checkpoint.cpp)
 target_link_libraries(bench_checkpoint PRIVATE sph_io)
+add_executable(bench_bare_loop bench_bare_loop.cpp bare_loop.cpp bare_loop_3d.cpp)
+target_link_libraries(bench_bare_loop PRIVATE splitsph_options CLI11::CLI11 OpenMP::OpenMP_CXX)
+target_include_directories(bench_bare_loop PRIVATE ${CMAKE_SOURCE_DIR})

@@ -28,5 +28,7 @@ struct Result {
 /// `omp simd` loop over them (gathers of the neighbours' fields): the
 /// vectorised variant issue 11 asked to weigh (README "Performance").
 Result run(int n, double dx, int steps, bool simd = false);
+/// The same in 3D on an n x n x n column (bench/bare_loop_3d.cpp).
+Result run3d(int n, double dx, int steps, bool simd = false);
 
 }  // namespace bare
