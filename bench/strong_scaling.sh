@@ -9,7 +9,7 @@ set -euo pipefail
 build=${1:-build}
 steps=${2:-30}
 here=$(cd "$(dirname "$0")/.." && pwd)
-args=(--dx 0.0520833 --steps "$steps" --repeat 1
+args=(--dx 0.0520833 --steps "$steps" --repeat 1 --no-bare
       --set refinement.mode=dynamic --set refinement.criterion=zone
       --set 'refinement.zones=[{lower: [12.5, 12.5], upper: [25, 25]}]')
 declare -A wall

@@ -73,8 +73,8 @@ class CellList {
     // (non-positive h, a coordinate off the grid) is reported after.
     const auto nn = static_cast<std::int64_t>(n);
     std::int64_t bad = nn;
-    double hmax = 0;
-#pragma omp parallel reduction(min : bad) reduction(max : hmax)
+    double hmax = 0, hmin = std::numeric_limits<double>::infinity();
+#pragma omp parallel reduction(min : bad, hmin) reduction(max : hmax)
     {
       IVec<Dim> lo = IVec<Dim>::Constant(std::numeric_limits<std::int64_t>::max());
       IVec<Dim> hi = IVec<Dim>::Constant(std::numeric_limits<std::int64_t>::min());
@@ -83,6 +83,7 @@ class CellList {
         const auto u = static_cast<std::size_t>(i);
         bool ok = h[u] > 0 && std::isfinite(h[u]);
         hmax = std::max(hmax, ok ? h[u] : 0.0);
+        hmin = std::min(hmin, ok ? h[u] : hmin);
         for (int d = 0; d < Dim; ++d) {
           // A float-to-integer cast of a non-finite or huge value is
           // undefined: refuse it (the runner's blow-up check stops a NaN
@@ -177,7 +178,7 @@ class CellList {
       sorted_keys_.resize(n);
       for (std::size_t k = 0; k < n; ++k) sorted_keys_[k] = key_[order_[k]];
     }
-    build_h_bound(x, h, n);
+    build_h_bound(x, n > 0 ? hmin : 0.0, h, n);
   }
 
   /// Entries in (cell, id) order: order()[k] is an index into the input arrays.
@@ -366,11 +367,11 @@ class CellList {
     }
   }
 
-  /// Coarse cells of coarse_^Dim cells (side >= h_max / 2): the largest h
-  /// in each, dilated by reach_ coarse cells per axis (reach_ * side >=
-  /// 2 h_max), so a bound covers at most 2.5 h_max beyond its own cell.
-  void build_h_bound(const std::vector<V>& x, const std::vector<double>& h, std::size_t n) {
-    const double side = std::max(size_, 0.5 * h_max_);
+  /// Coarse cells of coarse_^Dim cells (side >= h_max): the largest h in
+  /// each, dilated by reach_ coarse cells per axis (reach_ * side >= 2 h_max),
+  /// so a bound covers at most 3 h_max beyond its own cell.
+  void build_h_bound(const std::vector<V>& x, double h_min, const std::vector<double>& h, std::size_t n) {
+    const double side = std::max(size_, h_max_);
     coarse_ = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(side * inv_ * (1 - 1e-12))));
     reach_ = std::max<std::int64_t>(
         1, static_cast<std::int64_t>(
@@ -380,8 +381,6 @@ class CellList {
       cext_[d] = (ext_[d] - 1) / coarse_ + 1;
       nc *= static_cast<std::uint64_t>(cext_[d]);
     }
-    double h_min = h_max_;
-    for (std::size_t i = 0; i < n; ++i) h_min = std::min(h_min, h[i]);
     if (h_min == h_max_ || (!dense_ && nc > 4 * n + 4096)) {
       // One smoothing length, or far-flung entries: the global h_max.
       for (int d = 0; d < Dim; ++d) cext_[d] = 1;
@@ -389,33 +388,39 @@ class CellList {
       hbound_.assign(1, h_max_);
       return;
     }
-    hbound_.assign(nc, 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
+    // Coarse cell of each entry (threaded), then the largest h per cell.
+    const auto nn = static_cast<std::int64_t>(n);
+    cq_.resize(n);
+#pragma omp parallel for schedule(static)
+    for (std::int64_t i = 0; i < nn; ++i) {
+      const IVec<Dim> c = cell_of(x[static_cast<std::size_t>(i)]);
       std::uint64_t q = 0;
       for (int d = 0; d < Dim; ++d)
-        q = q * static_cast<std::uint64_t>(cext_[d]) +
-            static_cast<std::uint64_t>((cell_of(x[i])[d] - lo_[d]) / coarse_);
-      hbound_[q] = std::max(hbound_[q], h[i]);
+        q = q * static_cast<std::uint64_t>(cext_[d]) + static_cast<std::uint64_t>((c[d] - lo_[d]) / coarse_);
+      cq_[static_cast<std::size_t>(i)] = q;
     }
+    hbound_.assign(nc, 0.0);
+    for (std::size_t i = 0; i < n; ++i) hbound_[cq_[i]] = std::max(hbound_[cq_[i]], h[i]);
     // Dilate axis by axis (max over -reach_..reach_): a box of coarse cells.
-    // Axis d has stride s (product of the later axes' extents): lines of
-    // e cells, `outer` blocks of e * s.
+    // Axis d has stride s (product of the later axes' extents): lines of e
+    // cells, each independent (threaded).
     std::uint64_t stride = 1;
     for (int d = Dim - 1; d >= 0; --d) {
       tmp_ = hbound_;
       const auto e = static_cast<std::int64_t>(cext_[d]);
-      const std::uint64_t outer = nc / (stride * static_cast<std::uint64_t>(e));
-      for (std::uint64_t o = 0; o < outer; ++o)
-        for (std::uint64_t in = 0; in < stride; ++in) {
-          const std::uint64_t base = o * stride * static_cast<std::uint64_t>(e) + in;
-          for (std::int64_t c = 0; c < e; ++c) {
-            double m = 0;
-            const std::int64_t a = std::max<std::int64_t>(0, c - reach_), b = std::min(e - 1, c + reach_);
-            for (std::int64_t t = a; t <= b; ++t)
-              m = std::max(m, tmp_[base + static_cast<std::uint64_t>(t) * stride]);
-            hbound_[base + static_cast<std::uint64_t>(c) * stride] = m;
-          }
+      const auto lines = static_cast<std::int64_t>(nc / static_cast<std::uint64_t>(e));
+#pragma omp parallel for schedule(static)
+      for (std::int64_t l = 0; l < lines; ++l) {
+        const auto o = static_cast<std::uint64_t>(l) / stride, in = static_cast<std::uint64_t>(l) % stride;
+        const std::uint64_t base = o * stride * static_cast<std::uint64_t>(e) + in;
+        for (std::int64_t c = 0; c < e; ++c) {
+          double m = 0;
+          const std::int64_t a = std::max<std::int64_t>(0, c - reach_), b = std::min(e - 1, c + reach_);
+          for (std::int64_t t = a; t <= b; ++t)
+            m = std::max(m, tmp_[base + static_cast<std::uint64_t>(t) * stride]);
+          hbound_[base + static_cast<std::uint64_t>(c) * stride] = m;
         }
+      }
       stride *= static_cast<std::uint64_t>(e);
     }
   }
@@ -429,6 +434,7 @@ class CellList {
   std::vector<std::uint32_t> start_;
   std::vector<std::uint64_t> sorted_keys_;
   std::vector<double> hbound_, tmp_;
+  std::vector<std::uint64_t> cq_;  ///< build_h_bound: coarse cell of each entry
   bool dense_ = true;
 };
 
