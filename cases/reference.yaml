@@ -275,15 +275,16 @@ output:
       - {name: wall, position: [-12.5, 2]}    # on the left wall
       - {name: layer, position: [6.25, 5]}    # inside the water layer
 
-# Domain decomposition over MPI ranks: blocks of neighbour cells assigned to
-# ranks by METIS, one communication plan per layout.
+# Domain decomposition over MPI ranks: blocks of block_cells^D squares of the
+# kernel support (2 h_max) assigned to ranks by METIS, one communication plan
+# per layout (the neighbour search has its own, smaller cells).
 decomposition:
   # number, default 1.05, >= 1. Repartition (METIS) when the imbalance
   # max/mean cost per rank exceeds this, checked after each refinement wave
   # and every rebalance_every steps.
   rebalance_trigger: 1.05
-  # integer, default 2, 2 .. 64. Neighbour cells (side >= kernel support) per
-  # block edge: the unit of work assigned to a rank.
+  # integer, default 2, 2 .. 64. Kernel supports (2 h_max) per block edge:
+  # the block is the unit of work assigned to a rank.
   block_cells: 2
   # integer steps, default 50, >= 0 (0: only after refinement waves). Also
   # check the imbalance every this many steps, so that the flow alone moving
