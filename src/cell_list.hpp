@@ -259,19 +259,8 @@ class CellList {
       const std::int64_t b = std::min(hi_[Dim - 1], c[Dim - 1] + st.half[r]);
       if (a > b) continue;
       cc[Dim - 1] = a;
-      const std::uint64_t k0 = linear(cc);
-      const std::uint64_t k1 = k0 + static_cast<std::uint64_t>(b - a);
-      std::uint32_t e0 = 0, e1 = 0;
-      if (dense_) {
-        e0 = start_[k0];
-        e1 = start_[k1 + 1];
-      } else {
-        e0 = static_cast<std::uint32_t>(std::lower_bound(sorted_keys_.begin(), sorted_keys_.end(), k0) -
-                                        sorted_keys_.begin());
-        e1 = static_cast<std::uint32_t>(std::upper_bound(sorted_keys_.begin() + e0, sorted_keys_.end(), k1) -
-                                        sorted_keys_.begin());
-      }
-      if (e1 > e0) out[n++] = {e0, e1};
+      const Range rg = row_range(cc, b - a);
+      if (rg.e > rg.b) out[n++] = rg;
     }
     return n;
   }
@@ -300,6 +289,19 @@ class CellList {
   bool dense() const { return dense_; }
 
  private:
+  /// The entries of the row of cells from `first` to `extra` cells further
+  /// along the last axis (consecutive keys): one range of order(), found in
+  /// start_ (dense) or by bisection of the sorted keys (sparse).
+  Range row_range(const IVec<Dim>& first, std::int64_t extra) const {
+    const std::uint64_t k0 = linear(first);
+    const std::uint64_t k1 = k0 + static_cast<std::uint64_t>(extra);
+    if (dense_) return {start_[k0], start_[k1 + 1]};
+    const auto b = std::lower_bound(sorted_keys_.begin(), sorted_keys_.end(), k0);
+    const auto e = std::upper_bound(b, sorted_keys_.end(), k1);
+    return {static_cast<std::uint32_t>(b - sorted_keys_.begin()),
+            static_cast<std::uint32_t>(e - sorted_keys_.begin())};
+  }
+
   std::uint64_t linear(const IVec<Dim>& c) const {
     std::uint64_t k = 0;
     for (int d = 0; d < Dim; ++d)
@@ -321,19 +323,8 @@ class CellList {
     const std::int64_t b = std::min(hi_[D], static_cast<std::int64_t>(std::min(hi_f, kMaxCoord)));
     if constexpr (D == Dim - 1) {
       c[D] = a;
-      const std::uint64_t k0 = linear(c);
-      const std::uint64_t k1 = k0 + static_cast<std::uint64_t>(b - a);  // last axis: consecutive keys
-      std::uint32_t e0 = 0, e1 = 0;
-      if (dense_) {
-        e0 = start_[k0];
-        e1 = start_[k1 + 1];
-      } else {
-        e0 = static_cast<std::uint32_t>(std::lower_bound(sorted_keys_.begin(), sorted_keys_.end(), k0) -
-                                        sorted_keys_.begin());
-        e1 = static_cast<std::uint32_t>(std::upper_bound(sorted_keys_.begin() + e0, sorted_keys_.end(), k1) -
-                                        sorted_keys_.begin());
-      }
-      if (e1 > e0) f(e0, e1);
+      const Range rg = row_range(c, b - a);
+      if (rg.e > rg.b) f(rg.b, rg.e);
     } else {
       for (std::int64_t cd = a; cd <= b; ++cd) {
         // Distance from x to the slab of cell cd along this axis.
