@@ -61,6 +61,7 @@ add_library(sph_core STATIC
   src/version.cpp
   src/refine/kernel_error.cpp
   src/refine/refine.cpp
+  src/refine/merge.cpp
 )
 target_include_directories(sph_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sph_core PUBLIC splitsph_options Eigen3::Eigen yaml-cpp)

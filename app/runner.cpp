@@ -10,6 +10,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -21,6 +22,7 @@
 #include "io/snapshot.hpp"
 #include "src/case_params.hpp"
 #include "src/fault.hpp"
+#include "src/refine/merge.hpp"
 #include "src/scene.hpp"
 #include "src/version.hpp"
 
@@ -188,6 +190,11 @@ Runner::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions& o
   }
   refining_ = cfg.refinement.mode == "dynamic";
   refine_ = refine::make_params(cfg);
+  {
+    int top = 0;  // the deepest level a particle can reach
+    for (const BlockSpec& b : cfg.blocks) top = std::max(top, b.level);
+    level_columns_ = top + (refining_ ? refine_.max_level : 0) + 1;
+  }
   geo.min_cell = range_;
   geo.block_cells = cfg.decomposition.block_cells;
   // Refuse a case too big for the memory before the block map or a particle
@@ -197,7 +204,7 @@ Runner::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions& o
     blocks *= std::max(1.0, std::ceil((geo.upper[d] - geo.lower[d]) / (geo.min_cell * geo.block_cells)));
   check_memory(comm, cfg, blocks);
   decomp_ = std::make_unique<mpi::BlockDecomposition<Dim>>(comm, geo);
-  ps_.set_optional(phys_.diffusion == Diffusion::Antuono, phys_.shift_A > 0);
+  ps_.set_optional(phys_.diffusion == Diffusion::Antuono, phys_.shift_A > 0, refine_.merge);
   omp_set_num_threads(std::max(1, opt.threads));
   warn_if_threads_share_cores(comm, std::max(1, opt.threads));
 }
@@ -219,6 +226,13 @@ void Runner::initialise() {
   build_scene<Dim>(cfg_, eos_, ps_, [&](const V& x) { return decomp_->owns(x); });
   global_particles_ = decomp_->sum(static_cast<std::uint64_t>(ps_.n_owned));
   if (global_particles_ == 0) throw ConfigError(cfg_.file + ": blocks: the scene has no particles");
+  {
+    // Fresh ids of adopted groups (refine::adopt) start above every original one.
+    double top = 0;
+    for (std::size_t i = 0; i < ps_.n_owned; ++i)
+      top = std::max(top, static_cast<double>(ps_.id[i] & ids::kOriginMask));  // < 2^40: exact
+    next_origin_ = static_cast<std::uint64_t>(decomp_->max(top)) + 1;
+  }
   for (std::size_t i = 0; i < ps_.n_owned; ++i) ps_.p[i] = eos_.pressure(ps_.rho[i]);
   update_cell_size();
   evaluate();  // a^0, drho^0 and the first dt
@@ -244,13 +258,28 @@ void Runner::open_outputs(bool append) {
           << YAML::Dump(cfg_.resolved) << "\n";
     }
     const bool root = comm_.root();
-    io_->diagnostics = std::make_unique<io::CsvWriter>(
-        comm_, out_ + "/diagnostics.csv",
-        std::vector<std::string>{"step", "time", "dt", "particles", "mass", "kinetic_energy",
-                                 "potential_energy", "momentum_x", "momentum_y", "angular_momentum",
-                                 "max_speed", "imbalance", "wall_crossings", "particles_split", "rebalances",
-                                 "particles_moved", "particles_left", "mass_left"},
-        mode);
+    std::vector<std::string> diag_cols{"step",
+                                       "time",
+                                       "dt",
+                                       "particles",
+                                       "mass",
+                                       "kinetic_energy",
+                                       "potential_energy",
+                                       "momentum_x",
+                                       "momentum_y",
+                                       "angular_momentum",
+                                       "max_speed",
+                                       "imbalance",
+                                       "wall_crossings",
+                                       "particles_split",
+                                       "rebalances",
+                                       "particles_moved",
+                                       "particles_left",
+                                       "mass_left",
+                                       "particles_merged",
+                                       "merge_energy_change"};
+    for (int k = 0; k < level_columns_; ++k) diag_cols.push_back("particles_level_" + std::to_string(k));
+    io_->diagnostics = std::make_unique<io::CsvWriter>(comm_, out_ + "/diagnostics.csv", diag_cols, mode);
     if (cfg_.output.surge_front)
       io_->surge = std::make_unique<io::CsvWriter>(
           comm_, out_ + "/probes/surge_front.csv",
@@ -390,7 +419,10 @@ void Runner::step() {
     rebalance_pending_ = false;
     rebalance(false);
   }
-  if (refining_ && step_ % static_cast<std::uint64_t>(cfg_.refinement.every) == 0) refine_wave();
+  if (refining_ && step_ % static_cast<std::uint64_t>(cfg_.refinement.every) == 0) {
+    refine_wave();
+    if (refine_.merge) merge_wave();  // calm counters; merges every merge.every steps
+  }
   global_particles_ = decomp_->sum(static_cast<std::uint64_t>(ps_.n_owned));
 
   if (step_ % static_cast<std::uint64_t>(cfg_.output.diagnostics_every) == 0) write_diagnostics();
@@ -476,6 +508,72 @@ void Runner::refine_wave() {
   }
 }
 
+void Runner::merge_wave() {
+  // After the split wave, on the same synchronised state. The siblings'
+  // fields come from halo copies refreshed now (range 2 h_max: every sibling
+  // of an owned particle that can pass the distance test is there).
+  std::uint64_t counts[2] = {0, 0};
+  double sums[2] = {0, 0};
+  {
+    ScopedTimer t(times_.merge);
+    const std::uint64_t ready = refine::update_calm<Dim>(ps_, refine_, cfg_.refinement.every);
+    // A merge wave costs a halo exchange: every merge.every steps only.
+    if (step_ % refine_.merge_every != 0) return;
+    if (decomp_->sum(ready) == 0) return;
+    gather_neighbours(range_, kMerge, nullptr, nullptr);  // in merge time
+    auto st = refine::merge<Dim>(ps_, refine_, walls_, eos_);
+    const std::uint64_t waves_per_adoption =
+        std::max<std::uint64_t>(1, refine_.merge_min_steps / refine_.merge_every);
+    if ((step_ / refine_.merge_every) % waves_per_adoption == 0) {
+      // Adoption of the orphans (src/refine/merge.hpp), every min_steps
+      // steps: their records gathered on every rank, grouped alike.
+      const auto orphans = decomp_->allgatherv(refine::pack_orphans<Dim>(ps_, st.orphans));
+      const auto ad = refine::adopt<Dim>(ps_, refine_, walls_, eos_, orphans, next_origin_);
+      st.merged += ad.merged;
+      st.changes.insert(st.changes.end(), ad.changes.begin(), ad.changes.end());
+      adopted_ += decomp_->sum(ad.merged);
+    }
+    counts[0] = st.merged;
+    counts[1] = st.across;
+    decomp_->sum(std::span<std::uint64_t>(counts, 2));
+    if (counts[0] == 0) return;
+    // The energy and angular-momentum changes summed in parent-id order over
+    // all ranks: the same figures on any number of ranks (and after a restart).
+    std::vector<double> mine;
+    mine.reserve(3 * st.changes.size());
+    for (const auto& c : st.changes) {
+      double id;
+      std::memcpy(&id, &c.id, sizeof id);  // the id's bits ride in a double
+      mine.insert(mine.end(), {id, c.kinetic, c.angular});
+    }
+    const std::vector<double> all = decomp_->allgatherv(mine);
+    std::vector<refine::MergeStats::Change> ch(all.size() / 3);
+    for (std::size_t k = 0; k < ch.size(); ++k) {
+      std::memcpy(&ch[k].id, &all[3 * k], sizeof ch[k].id);
+      ch[k].kinetic = all[3 * k + 1];
+      ch[k].angular = all[3 * k + 2];
+    }
+    std::sort(ch.begin(), ch.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+    for (const auto& c : ch) {
+      sums[0] += c.kinetic;
+      sums[1] += c.angular;
+    }
+    ++merge_waves_;
+    particles_merged_ += counts[0];
+    merges_across_ranks_ += counts[1];
+    merge_energy_change_ += sums[0];
+    merge_angular_change_ += sums[1];
+    merge_energy_wave_max_ = std::max(merge_energy_wave_max_, std::abs(sums[0]));
+    merge_angular_wave_max_ = std::max(merge_angular_wave_max_, std::abs(sums[1]));
+    update_cell_size();  // the parents' h
+  }
+  {
+    ScopedTimer t(times_.migration);
+    decomp_->migrate(ps_);  // a parent whose centre of mass is in another rank's block
+  }
+  rebalance_pending_ = true;  // as after a split wave
+}
+
 void Runner::rebalance(bool force) {
   ScopedTimer t(times_.rebalance);
   const auto st = decomp_->rebalance(ps_, cfg_.decomposition.rebalance_trigger, force);
@@ -494,9 +592,14 @@ void Runner::rebalance(bool force) {
 void Runner::write_diagnostics() {
   ScopedTimer t(times_.output);
   imbalance_ = decomp_->imbalance(ps_);
-  double s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // mass, ke, pe, px, py, L, wall crossings
+  // mass, ke, pe, px, py, L, wall crossings, particles left, mass left, then
+  // the particle count of each level (the `level` field: static and dynamic).
+  constexpr int kSums = 9;
+  diag_sums_.assign(static_cast<std::size_t>(kSums + level_columns_), 0.0);
+  double* s = diag_sums_.data();
   double vmax = 0;
   for (std::size_t i = 0; i < ps_.n_owned; ++i) {
+    s[kSums + std::min<int>(ps_.level[i], level_columns_ - 1)] += 1;
     const double m = ps_.m[i];
     const V& x = ps_.x[i];
     const V& v = ps_.v[i];
@@ -511,28 +614,31 @@ void Runner::write_diagnostics() {
   s[6] = static_cast<double>(wall_crossings_);
   s[7] = static_cast<double>(particles_left_);
   s[8] = mass_left_;
-  decomp_->sum(std::span<double>(s, 9));
+  decomp_->sum(std::span<double>(diag_sums_));
   vmax = decomp_->max(vmax);
   if (!io_->diagnostics) return;
-  const double row[] = {static_cast<double>(step_),
-                        time_,
-                        dt_,
-                        static_cast<double>(global_particles_),
-                        s[0],
-                        s[1],
-                        s[2],
-                        s[3],
-                        s[4],
-                        s[5],
-                        vmax,
-                        imbalance_,
-                        s[6],
-                        static_cast<double>(particles_split_),
-                        static_cast<double>(rebalances_),
-                        static_cast<double>(particles_moved_),
-                        s[7],
-                        s[8]};
-  io_->diagnostics->row(row);
+  diag_row_.assign({static_cast<double>(step_),
+                    time_,
+                    dt_,
+                    static_cast<double>(global_particles_),
+                    s[0],
+                    s[1],
+                    s[2],
+                    s[3],
+                    s[4],
+                    s[5],
+                    vmax,
+                    imbalance_,
+                    s[6],
+                    static_cast<double>(particles_split_),
+                    static_cast<double>(rebalances_),
+                    static_cast<double>(particles_moved_),
+                    s[7],
+                    s[8],
+                    static_cast<double>(particles_merged_),
+                    merge_energy_change_});
+  for (int k = 0; k < level_columns_; ++k) diag_row_.push_back(s[kSums + k]);
+  io_->diagnostics->row(diag_row_);
 }
 
 double Runner::surge_front() const {
@@ -675,6 +781,7 @@ void Runner::progress(bool force) {
       static_cast<unsigned long long>(step_), time_, cfg_.t_end, dt_,
       static_cast<unsigned long long>(global_particles_), rate, imbalance_, eta);
   if (refining_) std::printf("  split %llu", static_cast<unsigned long long>(particles_split_));
+  if (refine_.merge) std::printf("  merged %llu", static_cast<unsigned long long>(particles_merged_));
   if (rebalances_ > 0)
     std::printf("  rebalances %llu (last %.3f -> %.3f)", static_cast<unsigned long long>(rebalances_),
                 last_rebalance_.imbalance_before, last_rebalance_.imbalance_after);
@@ -772,6 +879,15 @@ void Runner::write_checkpoint() {
   st.particles_left = decomp_->sum(particles_left_);
   st.mass_left = mass_left_;
   decomp_->sum(std::span<double>(&st.mass_left, 1));
+  st.particles_merged = particles_merged_;
+  st.merges_by_adoption = adopted_;
+  st.next_origin = next_origin_;
+  st.merge_waves = merge_waves_;
+  st.merge_seconds = merge_seconds_before_ + decomp_->max(times_.merge);
+  st.merge_energy_change = merge_energy_change_;
+  st.merge_angular_change = merge_angular_change_;
+  st.merge_energy_wave_max = merge_energy_wave_max_;
+  st.merge_angular_wave_max = merge_angular_wave_max_;
   if (io_->diagnostics) io_->diagnostics->flush();
   if (io_->surge) io_->surge->flush();
   if (io_->height) io_->height->flush();
@@ -827,6 +943,15 @@ void Runner::restore(const std::string& checkpoint) {
   mass_left_ = comm_.root() ? st.mass_left : 0;
   refine_seconds_before_ = st.refine_seconds;
   rebalance_seconds_before_ = st.rebalance_seconds;
+  particles_merged_ = st.particles_merged;
+  adopted_ = st.merges_by_adoption;
+  next_origin_ = st.next_origin;
+  merge_waves_ = st.merge_waves;
+  merge_seconds_before_ = st.merge_seconds;
+  merge_energy_change_ = st.merge_energy_change;
+  merge_angular_change_ = st.merge_angular_change;
+  merge_energy_wave_max_ = st.merge_energy_wave_max;
+  merge_angular_wave_max_ = st.merge_angular_wave_max;
   global_particles_ = decomp_->sum(static_cast<std::uint64_t>(ps_.n_owned));
   update_cell_size();
   imbalance_ = decomp_->imbalance(ps_);
@@ -864,6 +989,7 @@ void Runner::write_summary(double wall) {
   double ph[9] = {times_.neighbour, times_.pairs,  times_.integration, times_.halo,  times_.migration,
                   times_.rebalance, times_.refine, times_.output,      times_.probes};
   for (double& x : ph) x = decomp_->max(x);
+  const double decomp_merge_max = decomp_->max(times_.merge);
   struct rusage ru {};
   getrusage(RUSAGE_SELF, &ru);
   const double rss = decomp_->max(static_cast<double>(ru.ru_maxrss) * 1024.0);
@@ -888,6 +1014,15 @@ void Runner::write_summary(double wall) {
   j << "  \"particles_split\": " << particles_split_ << ",\n";
   j << "  \"splits_refused_near_wall\": " << refused_wall_ << ",\n";
   j << "  \"refinement_waves\": " << waves_ << ",\n";
+  j << "  \"particles_merged\": " << particles_merged_ << ",\n";
+  j << "  \"merge_waves\": " << merge_waves_ << ",\n";
+  j << "  \"merges_across_ranks\": " << merges_across_ranks_ << ",\n";
+  j << "  \"merges_by_adoption\": " << adopted_ << ",\n";
+  j << "  \"merge_seconds\": " << merge_seconds_before_ + decomp_merge_max << ",\n";
+  j << "  \"merge_energy_change\": " << merge_energy_change_ << ",\n";
+  j << "  \"merge_energy_change_wave_max\": " << merge_energy_wave_max_ << ",\n";
+  j << "  \"merge_angular_momentum_change\": " << merge_angular_change_ << ",\n";
+  j << "  \"merge_angular_momentum_change_wave_max\": " << merge_angular_wave_max_ << ",\n";
   j << "  \"rebalances\": " << rebalances_ << ",\n";
   j << "  \"particles_moved_by_rebalance\": " << particles_moved_ << ",\n";
   j << "  \"last_rebalance\": {\"imbalance_before\": " << last_rebalance_.imbalance_before

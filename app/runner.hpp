@@ -54,7 +54,7 @@ struct RunOptions {
 /// Wall-clock seconds per phase on this rank.
 struct PhaseTimes {
   double neighbour = 0, pairs = 0, integration = 0, halo = 0, migration = 0, rebalance = 0, refine = 0,
-         output = 0, probes = 0;
+         output = 0, probes = 0, merge = 0;
 };
 
 class Runner {
@@ -88,6 +88,8 @@ class Runner {
   const PhaseTimes& times() const { return times_; }
   double particle_steps() const { return particle_steps_; }
   std::uint64_t particles_split() const { return particles_split_; }
+  std::uint64_t particles_merged() const { return particles_merged_; }  ///< merged parents (global)
+  double merge_energy_change() const { return merge_energy_change_; }   ///< kinetic energy, all waves [J]
   std::uint64_t rebalances() const { return rebalances_; }
   /// Front position Z [m] (global max), as written to surge_front.csv.
   double surge_front() const;
@@ -108,6 +110,7 @@ class Runner {
   /// and after a restart. Called whenever h can have changed.
   void update_cell_size();
   void refine_wave();  ///< refinement criterion, splits, then a rebalance if the load moved
+  void merge_wave();   ///< calm counters, sibling merges, then a rebalance if the load moved
   void rebalance(bool force);
   void write_diagnostics();
   void write_probes();
@@ -159,6 +162,17 @@ class Runner {
   bool rebalance_pending_ = false;
   refine::Params refine_;
   std::uint64_t particles_split_ = 0, refused_wall_ = 0, waves_ = 0;
+  std::uint64_t particles_merged_ = 0, merge_waves_ = 0;  ///< global
+  /// Merged groups with siblings on more than one rank (global; depends on
+  /// the decomposition, so not in checkpoints: counted since this job began).
+  std::uint64_t merges_across_ranks_ = 0;
+  std::uint64_t adopted_ = 0;      ///< of particles_merged_, groups of orphans (global)
+  std::uint64_t next_origin_ = 0;  ///< the next fresh original id (refine::adopt); global
+  double merge_energy_change_ = 0, merge_angular_change_ = 0;      ///< global sums over all merges
+  double merge_energy_wave_max_ = 0, merge_angular_wave_max_ = 0;  ///< largest |change| of one wave
+  double merge_seconds_before_ = 0;                                ///< from a restart
+  int level_columns_ = 1;                     ///< diagnostics.csv particles_level_0 .. level_columns_ - 1
+  std::vector<double> diag_sums_, diag_row_;  ///< write_diagnostics scratch (no allocation per row)
   std::uint64_t rebalances_ = 0, particles_moved_ = 0;
   RebalanceStats last_rebalance_;
   PhaseTimes times_;

@@ -213,6 +213,22 @@ refinement:
   # an original particle is split at most max_level times (level 0 = original).
   max_level: 1
   every: 1                  # integer steps, default 1, >= 1. Steps between refinement waves.
+  # Coarsening (README "Coarsening"; src/refine/merge.hpp), with mode dynamic:
+  # at every refinement wave a daughter that fails the criterion with a
+  # margin (velocity: |v| < merge.velocity_threshold; zone: outside every
+  # zone) counts `every` calm steps, any other resets its count. The four
+  # daughters of one split merge back into their parent (its id, mass and h)
+  # when all four have been calm for min_steps and lie within the parent's h
+  # of their centre of mass; a daughter calm for 2 min_steps whose group
+  # cannot merge (a sibling far away or split further) is an orphan, and
+  # orphans of the same level merge four by four with their nearest (every
+  # min_steps steps; a fresh id).
+  merge:
+    enabled: false          # boolean, default false.
+    # number m/s, default refinement.velocity_threshold / 2, > 0, below
+    # refinement.velocity_threshold with the velocity criterion.
+    # velocity_threshold: 5.0
+    min_steps: 100          # integer steps, default 100, 1 .. 60000.
   # list of boxes, default empty. Regions of the zone criterion (closed boxes),
   # each with lower and upper (list[D] m, both required). Unused by velocity.
   zones:

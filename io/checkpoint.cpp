@@ -50,6 +50,11 @@ constexpr DoubleMember kDoubles[] = {
     {"last_rebalance_imbalance_before", &CheckpointState::last_rebalance_before},
     {"last_rebalance_imbalance_after", &CheckpointState::last_rebalance_after},
     {"last_rebalance_seconds", &CheckpointState::last_rebalance_seconds},
+    {"merge_seconds", &CheckpointState::merge_seconds},
+    {"merge_energy_change", &CheckpointState::merge_energy_change},
+    {"merge_angular_momentum_change", &CheckpointState::merge_angular_change},
+    {"merge_energy_change_wave_max", &CheckpointState::merge_energy_wave_max},
+    {"merge_angular_momentum_change_wave_max", &CheckpointState::merge_angular_wave_max},
 };
 constexpr CountMember kCounts[] = {
     {"step", &CheckpointState::step},
@@ -64,6 +69,10 @@ constexpr CountMember kCounts[] = {
     {"rebalance_pending", &CheckpointState::rebalance_pending},
     {"particles_left", &CheckpointState::particles_left},
     {"last_rebalance_moved", &CheckpointState::last_rebalance_moved},
+    {"particles_merged", &CheckpointState::particles_merged},
+    {"merge_waves", &CheckpointState::merge_waves},
+    {"merges_by_adoption", &CheckpointState::merges_by_adoption},
+    {"next_origin", &CheckpointState::next_origin},
 };
 
 std::string prefix(const std::string& path) { return "sph::io: checkpoint '" + path + "': "; }
@@ -117,6 +126,7 @@ std::uint64_t check_datasets(const Location& root, const std::string& path) {
   std::string rows_from;
   for (const FieldDataset& d : particle_datasets<Dim>(kCheckpoint)) {
     const std::string where = g.child_path(d.name);
+    if (d.optional && !g.exists(d.name)) continue;  // written only by runs that use it
     if (!g.exists(d.name)) fail(path, "missing dataset " + in_quotes(where));
     const DatasetInfo info = g.dataset_info(d.name);
     const bool shape_ok = d.components == 1 ? info.shape.size() == 1

@@ -37,7 +37,7 @@
 
 namespace sph::io {
 
-inline constexpr int kCheckpointFormatVersion = 2;  ///< 2: waves, ..., mass_left added
+inline constexpr int kCheckpointFormatVersion = 3;  ///< 2: waves, ..., mass_left added; 3: merging
 /// Environment variable of the fault injection above.
 inline constexpr const char* kCheckpointDelayVariable = "SPLITSPH_CHECKPOINT_DELAY_SECONDS";
 
@@ -69,6 +69,11 @@ struct CheckpointState {
   /// The last rebalance's figures (run.json last_rebalance).
   double last_rebalance_before = 1, last_rebalance_after = 1, last_rebalance_seconds = 0;
   std::uint64_t last_rebalance_moved = 0;
+  /// Coarsening (refinement.merge): counts and sums so far (global).
+  std::uint64_t particles_merged = 0, merge_waves = 0, merges_by_adoption = 0;
+  std::uint64_t next_origin = 0;  ///< the next fresh original id of an adopted group
+  double merge_seconds = 0, merge_energy_change = 0, merge_angular_change = 0;
+  double merge_energy_wave_max = 0, merge_angular_wave_max = 0;
 };
 
 /// Collective. Writes `path` (via path + ".tmp" and a rename on rank 0),

@@ -66,7 +66,8 @@ std::vector<FieldDataset> particle_datasets(unsigned uses_mask) {
   ParticleSet<Dim>::visit(empty, [&]<class T>(const FieldInfo& info, const std::vector<T>&) {
     if ((info.uses & uses_mask) == 0) return;
     using S = typename FieldElement<T>::Scalar;
-    r.push_back({std::string(info.name), FieldElement<T>::components, element_type_of<S>()});
+    r.push_back({std::string(info.name), FieldElement<T>::components, element_type_of<S>(),
+                 (info.uses & kOptional) != 0});
   });
   return r;
 }
@@ -96,7 +97,7 @@ void read_particle_fields(const Location& loc, const mpi::Comm& comm, ParticleSe
   std::optional<std::uint64_t> rows;
   std::string rows_from;
   ParticleSet<Dim>::visit(set, [&]<class T>(const FieldInfo& info, std::vector<T>& field) {
-    if ((info.uses & uses_mask) == 0) {
+    if ((info.uses & uses_mask) == 0 || ((info.uses & kOptional) && !loc.exists(info.name))) {
       std::fill(field.begin(), field.end(), zero<T>());
       return;
     }

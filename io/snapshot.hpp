@@ -28,6 +28,7 @@ struct FieldDataset {
   std::string name;
   int components = 1;
   ElementType type = ElementType::kFloat64;
+  bool optional = false;  ///< kOptional: may be absent (reads as zeros)
 };
 /// The datasets write_particle_fields writes for `uses_mask`, in list order.
 template <int Dim>

@@ -40,6 +40,20 @@ Params make_params(const CaseConfig& c) {
   p.seed = R.seed;
   p.max_level = std::min(R.max_level, ids::kMaxLevel);
   p.d_ref0 = c.dx;
+  p.merge = R.mode == "dynamic" && R.merge.enabled;
+  p.merge_velocity_threshold = R.merge.velocity_threshold;
+  p.merge_min_steps = static_cast<std::uint64_t>(R.merge.min_steps);
+  p.merge_every = static_cast<std::uint64_t>(R.merge.every);
+  for (const BlockSpec& b : c.blocks) {
+    double h = c.h_over_dx * b.dx;  // as src/scene.cpp: h_over_dx dx, halved per static split
+    for (int s = 0; s <= b.split; ++s, h *= 0.5) {
+      double hl = h;
+      for (int k = 0; k <= p.max_level; ++k, hl = p.alpha * hl) {
+        p.h_levels.push_back(hl);
+        p.h_level_k.push_back(k);
+      }
+    }
+  }
   return p;
 }
 

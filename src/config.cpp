@@ -485,6 +485,21 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
       }
     }
     r.set_resolved("zones", rz);
+    {
+      Section mg = r.sub("merge");
+      auto& M = R.merge;
+      M.enabled = mg.boolean("enabled", false);
+      M.velocity_threshold = mg.number("velocity_threshold", 0.5 * R.velocity_threshold, positive, "> 0");
+      if (R.criterion == "velocity" && !(M.velocity_threshold < R.velocity_threshold))
+        mg.fail(mg.node()["velocity_threshold"], "refinement.merge.velocity_threshold",
+                "must be below refinement.velocity_threshold (the band between them keeps a merged "
+                "particle from splitting again at once)");
+      M.min_steps = static_cast<int>(mg.integer(
+          "min_steps", 100, [](std::int64_t v) { return v >= 1 && v <= 60000; }, "1 .. 60000 steps"));
+      M.every = static_cast<int>(mg.integer(
+          "every", 10, [](std::int64_t v) { return v >= 1; }, ">= 1 steps"));
+      mg.finish();
+    }
     if (R.mode != "none" && R.criterion == "zone" && R.zones.empty())
       r.fail(r.node(), "refinement.zones", "criterion 'zone' needs at least one zone");
     r.finish();

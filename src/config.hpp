@@ -108,6 +108,13 @@ struct CaseConfig {
     std::uint64_t seed = 12345;
     int max_level = 1;
     int every = 1;  ///< steps between refinement waves
+    /// Coarsening (refinement.merge): siblings merged back into their parent.
+    struct Merge {
+      bool enabled = false;
+      double velocity_threshold = 0;  ///< merge below this |v| [m/s] (default: half the split threshold)
+      int min_steps = 100;            ///< steps a whole group must have been calm
+      int every = 10;                 ///< steps between merge waves
+    } merge;
   } refinement;
 
   struct Output {

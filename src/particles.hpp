@@ -32,6 +32,8 @@ enum FieldUse : unsigned {
   kSnapshot = 1u << 3,    ///< written to snapshots
   kRefine = 1u << 4,      ///< needed by the CSPM interpolation of a split
   kGradient = 1u << 5,    ///< density gradient of Antuono's diffusion: refreshed in halos
+  kMerge = 1u << 6,       ///< needed by a merge wave (src/refine/merge.hpp): copied into halos
+  kOptional = 1u << 7,    ///< an optional field: a file without its dataset reads as zeros
 };
 
 struct FieldInfo {
@@ -79,6 +81,9 @@ struct ParticleSet {
   std::vector<double> cost;  ///< measured work: 1 + interactions at the last evaluation
   std::vector<V> grad_rho;   ///< renormalised density gradient (Antuono's diffusion only)
   std::vector<V> shift;      ///< particle-shifting displacement of the last evaluation (shifting only)
+  /// Steps this particle has failed the refinement criterion with the merge
+  /// margin, counted at the refinement waves (refinement.merge only).
+  std::vector<std::uint64_t> calm;
 
   std::size_t n_owned = 0;
   std::size_t n_halo = 0;
@@ -86,6 +91,7 @@ struct ParticleSet {
   /// 16 B per entry each in 2D. The runner turns off what its case lacks.
   bool gradient_on = true;  ///< grad_rho: Antuono's diffusion
   bool shift_on = true;     ///< shift: particle shifting
+  bool calm_on = true;      ///< calm: merging (8 B per entry)
 
   /// Whether a field is allocated and visited in this set.
   template <class T>
@@ -94,16 +100,22 @@ struct ParticleSet {
       if (member == &ParticleSet::grad_rho) return gradient_on;
       if (member == &ParticleSet::shift) return shift_on;
     }
+    if constexpr (std::is_same_v<T, std::uint64_t>) {
+      if (member == &ParticleSet::calm) return calm_on;
+    }
     return true;
   }
   /// Turns the optional fields on or off (off frees them).
-  void set_optional(bool gradient, bool shift_field) {
+  void set_optional(bool gradient, bool shift_field, bool calm_field) {
     gradient_on = gradient;
     shift_on = shift_field;
+    calm_on = calm_field;
     if (!gradient_on) std::vector<V>().swap(grad_rho);
     if (!shift_on) std::vector<V>().swap(shift);
+    if (!calm_on) std::vector<std::uint64_t>().swap(calm);
     if (gradient_on) grad_rho.resize(size());
     if (shift_on) shift.resize(size());
+    if (calm_on) calm.resize(size());
   }
 
   /// The field list: one entry per field, a name, its uses, its components.
@@ -113,25 +125,27 @@ struct ParticleSet {
     std::vector<T> ParticleSet::*member;
   };
   static constexpr auto fields() {
-    constexpr unsigned all = kEval | kMigrate | kCheckpoint | kSnapshot | kRefine;
+    constexpr unsigned all = kEval | kMigrate | kCheckpoint | kSnapshot | kRefine | kMerge;
     return std::tuple{
         Field<std::uint64_t>{{"id", all, 1}, &ParticleSet::id},
         Field<V>{{"position", all, Dim}, &ParticleSet::x},
-        Field<V>{{"velocity", kEval | kMigrate | kCheckpoint | kSnapshot, Dim}, &ParticleSet::v},
+        Field<V>{{"velocity", kEval | kMigrate | kCheckpoint | kSnapshot | kMerge, Dim}, &ParticleSet::v},
         Field<double>{{"density", all, 1}, &ParticleSet::rho},
         Field<double>{{"mass", all, 1}, &ParticleSet::m},
         Field<double>{{"smoothing_length", all, 1}, &ParticleSet::h},
         Field<std::uint8_t>{{"level", all, 1}, &ParticleSet::level},
-        Field<std::uint8_t>{{"kind", kMigrate | kCheckpoint | kSnapshot, 1}, &ParticleSet::kind},
-        Field<V>{{"acceleration", kMigrate | kCheckpoint, Dim}, &ParticleSet::a},
-        Field<double>{{"density_rate", kMigrate | kCheckpoint, 1}, &ParticleSet::drho},
+        Field<std::uint8_t>{{"kind", kMigrate | kCheckpoint | kSnapshot | kMerge, 1}, &ParticleSet::kind},
+        Field<V>{{"acceleration", kMigrate | kCheckpoint | kMerge, Dim}, &ParticleSet::a},
+        Field<double>{{"density_rate", kMigrate | kCheckpoint | kMerge, 1}, &ParticleSet::drho},
         Field<double>{{"pressure", kMigrate | kSnapshot, 1}, &ParticleSet::p},
         Field<V>{{"half_step_velocity", kMigrate, Dim}, &ParticleSet::vh},
         Field<double>{{"half_step_density", kMigrate, 1}, &ParticleSet::rhoh},
         Field<V>{{"viscous_velocity", 0, Dim}, &ParticleSet::vvisc},
-        Field<double>{{"cost", kMigrate, 1}, &ParticleSet::cost},
+        Field<double>{{"cost", kMigrate | kMerge, 1}, &ParticleSet::cost},
         Field<V>{{"density_gradient", kGradient, Dim}, &ParticleSet::grad_rho},
         Field<V>{{"shift", 0, Dim}, &ParticleSet::shift},
+        Field<std::uint64_t>{{"calm_steps", kMigrate | kCheckpoint | kMerge | kOptional, 1},
+                             &ParticleSet::calm},
     };
   }
 
@@ -215,6 +229,18 @@ inline constexpr std::uint64_t kOriginMask = (std::uint64_t{1} << kPathShift) - 
 inline constexpr std::uint64_t kRealMask = (std::uint64_t{1} << kGhostShift) - 1;
 
 inline std::uint64_t level_of(std::uint64_t id) { return (id >> kLevelShift) & 7u; }
+/// Index (0..3) of a daughter among its siblings; precondition level_of(id) >= 1.
+inline unsigned sibling_index(std::uint64_t id) {
+  const std::uint64_t lev = level_of(id);
+  return static_cast<unsigned>((id >> (kPathShift + 2 * (lev - 1))) & 3u);
+}
+/// Id of the parent of a daughter (the inverse of daughter()); precondition level_of(id) >= 1.
+inline std::uint64_t parent(std::uint64_t id) {
+  const std::uint64_t lev = level_of(id);
+  const std::uint64_t path = (id >> kPathShift) & 0xFFFFu;
+  const std::uint64_t up = path & ~(std::uint64_t{3} << (2 * (lev - 1)));
+  return (id & kOriginMask) | (up << kPathShift) | ((lev - 1) << kLevelShift);
+}
 /// Id of daughter k (0..3) of the particle `parent`.
 inline std::uint64_t daughter(std::uint64_t parent, unsigned k) {
   const std::uint64_t lev = level_of(parent);

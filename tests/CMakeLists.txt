@@ -30,6 +30,7 @@ splitsph_test(test_cell_list SOURCES test_cell_list.cpp LIBS sph_core)
 splitsph_test(test_config SOURCES test_config.cpp LIBS sph_core)
 splitsph_test(test_kernel_error SOURCES test_kernel_error.cpp LIBS sph_core)
 splitsph_test(test_refine SOURCES test_refine.cpp LIBS sph_core)
+splitsph_test(test_merge SOURCES test_merge.cpp LIBS sph_core)
 splitsph_test(test_diffusion SOURCES test_diffusion.cpp LIBS sph_core)
 splitsph_test(test_pair_loop SOURCES test_pair_loop.cpp LIBS sph_core)
 splitsph_test(test_boundary SOURCES test_boundary.cpp LIBS sph_core)
@@ -193,6 +194,72 @@ foreach(other np2 np3 threads2)
   set_tests_properties(diffusion_identical_np1_${other} PROPERTIES
                        FIXTURES_REQUIRED "diffusion_np1;diffusion_${other}" LABELS system)
 endforeach()
+
+# Coarsening keeps the answer rank- and thread-independent: the dam break
+# with the zone criterion over the right half of the column (540 splits at
+# the first step) and merging outside it (min_steps 50): the daughters that
+# flow out of the zone merge back, 193 groups in 2500 steps, some of them
+# with siblings on two ranks (merges_across_ranks >= 1 is checked), on 1, 2,
+# 3 and 4 ranks and on 2 threads, bitwise.
+set(SPLITSPH_MERGE_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set refinement.mode=dynamic
+    --set refinement.criterion=zone --set "refinement.zones=[{lower: [10, 0], upper: [25, 25]}]"
+    --set refinement.merge.enabled=true --set refinement.merge.min_steps=50 --set output.snapshot_every=100
+    --set output.diagnostics_every=50)
+foreach(np 1 2 3 4)
+  add_test(NAME merge_run_np${np}
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe $<TARGET_FILE:splitsph>
+                   ${SPLITSPH_MERGE_ARGS} --set time.max_steps=2500 --out ${CMAKE_CURRENT_BINARY_DIR}/merge/np${np})
+  set_tests_properties(merge_run_np${np} PROPERTIES PROCESSORS ${np} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                       FIXTURES_SETUP merge_np${np} LABELS "mpi;system")
+endforeach()
+add_test(NAME merge_run_threads2
+         COMMAND $<TARGET_FILE:splitsph> ${SPLITSPH_MERGE_ARGS} --set time.max_steps=2500 --threads 2
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/merge/threads2)
+set_tests_properties(merge_run_threads2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                     FIXTURES_SETUP merge_threads2 LABELS system)
+foreach(other np2 np3 np4 threads2)
+  add_test(NAME merge_identical_np1_${other}
+           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
+                   ${CMAKE_CURRENT_BINARY_DIR}/merge/np1/snapshots/snapshot_000001.h5
+                   ${CMAKE_CURRENT_BINARY_DIR}/merge/${other}/snapshots/snapshot_000001.h5)
+  set_tests_properties(merge_identical_np1_${other} PROPERTIES FIXTURES_REQUIRED "merge_np1;merge_${other}"
+                       LABELS system)
+endforeach()
+add_test(NAME merge_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/merge_checks.py 150
+                                   ${CMAKE_CURRENT_BINARY_DIR}/merge/np1 ${CMAKE_CURRENT_BINARY_DIR}/merge/np2
+                                   ${CMAKE_CURRENT_BINARY_DIR}/merge/np3 ${CMAKE_CURRENT_BINARY_DIR}/merge/np4)
+set_tests_properties(merge_counts PROPERTIES FIXTURES_REQUIRED "merge_np1;merge_np2;merge_np3;merge_np4"
+                     LABELS system)
+
+# Merging in water at rest: every group merges back, no flow (tests/merge_tank.sh).
+add_test(NAME merge_tank COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/merge_tank.sh $<TARGET_FILE:splitsph>
+                                 ${CMAKE_SOURCE_DIR})
+set_tests_properties(merge_tank PROPERTIES LABELS "restart;system")
+
+# Two levels of split and merge: the drop splash with max_level 2 (level-2
+# daughters of level-1 daughters, merged back level by level), 1 and 3 ranks,
+# bitwise; at least 100 merges.
+set(SPLITSPH_LEVEL2_ARGS run ${CMAKE_SOURCE_DIR}/cases/drop_splash.yaml --quiet --set refinement.mode=dynamic
+    --set refinement.max_level=2 --set refinement.merge.enabled=true --set time.end=3 --set output.snapshot_every=10
+    --set output.diagnostics_every=50)
+foreach(np 1 3)
+  add_test(NAME merge_level2_run_np${np}
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe $<TARGET_FILE:splitsph>
+                   ${SPLITSPH_LEVEL2_ARGS} --out ${CMAKE_CURRENT_BINARY_DIR}/merge_level2/np${np})
+  set_tests_properties(merge_level2_run_np${np} PROPERTIES PROCESSORS ${np} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                       FIXTURES_SETUP merge_level2_np${np} LABELS "mpi;system")
+endforeach()
+add_test(NAME merge_level2_identical_np1_np3
+         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
+                 ${CMAKE_CURRENT_BINARY_DIR}/merge_level2/np1/snapshots/snapshot_000001.h5
+                 ${CMAKE_CURRENT_BINARY_DIR}/merge_level2/np3/snapshots/snapshot_000001.h5)
+set_tests_properties(merge_level2_identical_np1_np3 PROPERTIES
+                     FIXTURES_REQUIRED "merge_level2_np1;merge_level2_np3" LABELS system)
+add_test(NAME merge_level2_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/merge_checks.py 100
+                                          ${CMAKE_CURRENT_BINARY_DIR}/merge_level2/np1
+                                          ${CMAKE_CURRENT_BINARY_DIR}/merge_level2/np3)
+set_tests_properties(merge_level2_counts PROPERTIES FIXTURES_REQUIRED "merge_level2_np1;merge_level2_np3"
+                     LABELS system)
 
 # The tank at rest for 100,000 steps (README "Hard cases").
 add_test(NAME tank_at_rest_long COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tank_at_rest_long.sh $<TARGET_FILE:splitsph>

@@ -21,37 +21,55 @@ set(SPLITSPH_RESTART_DIR ${CMAKE_CURRENT_BINARY_DIR}/restart)
 # checkpoint's own number (the reference writes one checkpoint, the others two).
 set(SPLITSPH_RESTART_IGNORED_ATTRS ranks_written refine_seconds rebalance_seconds rebalances particles_moved
     checkpoint_index last_rebalance_imbalance_before last_rebalance_imbalance_after last_rebalance_seconds
-    last_rebalance_moved)
+    last_rebalance_moved merge_seconds)
 set(SPLITSPH_RESTART_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set refinement.mode=dynamic
     --set output.snapshot_every=0 --set output.diagnostics_every=50)
 
-add_test(NAME restart_reference
-         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 1 --oversubscribe $<TARGET_FILE:splitsph>
-                 ${SPLITSPH_RESTART_ARGS} --set time.max_steps=2000 --out ${SPLITSPH_RESTART_DIR}/reference)
-set_tests_properties(restart_reference PROPERTIES PROCESSORS 1 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                     FIXTURES_SETUP restart_reference LABELS "mpi;restart;system")
+# restart_series(PREFIX ARGS_VAR FIRST_STEPS TOTAL_STEPS PAIRS...): the tests
+# PREFIX_reference, PREFIX_first_A_B, PREFIX_continue_A_B, PREFIX_identical_A_B
+# of the run ${ARGS_VAR}, stopped at FIRST_STEPS and continued to TOTAL_STEPS.
+function(restart_series prefix args_var first total)
+  set(args ${${args_var}})
+  set(root ${SPLITSPH_RESTART_DIR}/${prefix})
+  add_test(NAME ${prefix}_reference
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 1 --oversubscribe $<TARGET_FILE:splitsph>
+                   ${args} --set time.max_steps=${total} --out ${root}/reference)
+  set_tests_properties(${prefix}_reference PROPERTIES PROCESSORS 1 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                       FIXTURES_SETUP ${prefix}_reference LABELS "mpi;restart;system")
+  foreach(pair ${ARGN})
+    string(REPLACE "_" ";" np "${pair}")
+    list(GET np 0 np_a)
+    list(GET np 1 np_b)
+    set(dir ${root}/np${pair})
+    add_test(NAME ${prefix}_first_${pair}
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np_a} --oversubscribe $<TARGET_FILE:splitsph>
+                     ${args} --set time.max_steps=${first} --out ${dir})
+    set_tests_properties(${prefix}_first_${pair} PROPERTIES PROCESSORS ${np_a}
+                         ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" FIXTURES_SETUP ${prefix}_first_${pair}
+                         LABELS "mpi;restart;system")
+    add_test(NAME ${prefix}_continue_${pair}
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np_b} --oversubscribe $<TARGET_FILE:splitsph>
+                     ${args} --set time.max_steps=${total} --out ${dir}
+                     --restart ${dir}/checkpoints/checkpoint_000000.h5)
+    set_tests_properties(${prefix}_continue_${pair} PROPERTIES PROCESSORS ${np_b}
+                         ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" FIXTURES_REQUIRED ${prefix}_first_${pair}
+                         FIXTURES_SETUP ${prefix}_continue_${pair} LABELS "mpi;restart;system")
+    add_test(NAME ${prefix}_identical_${pair}
+             COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
+                     ${root}/reference/checkpoints/checkpoint_000000.h5 ${dir}/checkpoints/checkpoint_000001.h5
+                     --ignore-attrs ${SPLITSPH_RESTART_IGNORED_ATTRS})
+    set_tests_properties(${prefix}_identical_${pair} PROPERTIES
+                         FIXTURES_REQUIRED "${prefix}_reference;${prefix}_continue_${pair}" LABELS "restart;system")
+  endforeach()
+endfunction()
 
-foreach(pair 1_1 2_2 2_3 4_1)
-  string(REPLACE "_" ";" np "${pair}")
-  list(GET np 0 np_a)
-  list(GET np 1 np_b)
-  set(dir ${SPLITSPH_RESTART_DIR}/np${pair})
-  add_test(NAME restart_first_${pair}
-           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np_a} --oversubscribe $<TARGET_FILE:splitsph>
-                   ${SPLITSPH_RESTART_ARGS} --set time.max_steps=1000 --out ${dir})
-  set_tests_properties(restart_first_${pair} PROPERTIES PROCESSORS ${np_a} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                       FIXTURES_SETUP restart_first_${pair} LABELS "mpi;restart;system")
-  add_test(NAME restart_continue_${pair}
-           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np_b} --oversubscribe $<TARGET_FILE:splitsph>
-                   ${SPLITSPH_RESTART_ARGS} --set time.max_steps=2000 --out ${dir}
-                   --restart ${dir}/checkpoints/checkpoint_000000.h5)
-  set_tests_properties(restart_continue_${pair} PROPERTIES PROCESSORS ${np_b} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                       FIXTURES_REQUIRED restart_first_${pair} FIXTURES_SETUP restart_continue_${pair}
-                       LABELS "mpi;restart;system")
-  add_test(NAME restart_identical_${pair}
-           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
-                   ${SPLITSPH_RESTART_DIR}/reference/checkpoints/checkpoint_000000.h5
-                   ${dir}/checkpoints/checkpoint_000001.h5 --ignore-attrs ${SPLITSPH_RESTART_IGNORED_ATTRS})
-  set_tests_properties(restart_identical_${pair} PROPERTIES
-                       FIXTURES_REQUIRED "restart_reference;restart_continue_${pair}" LABELS "restart;system")
-endforeach()
+restart_series(restart SPLITSPH_RESTART_ARGS 1000 2000 1_1 2_2 2_3 4_1)
+
+# With merging active on both sides of the restart (the merge case of
+# tests/CMakeLists.txt: 35 merges before step 1000, about 100 after it, the
+# calm counters carried by the checkpoint).
+set(SPLITSPH_RESTART_MERGE_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set refinement.mode=dynamic
+    --set refinement.criterion=zone --set "refinement.zones=[{lower: [10, 0], upper: [25, 25]}]"
+    --set refinement.merge.enabled=true --set refinement.merge.min_steps=50 --set output.snapshot_every=0
+    --set output.diagnostics_every=50)
+restart_series(restart_merge SPLITSPH_RESTART_MERGE_ARGS 1000 2000 2_3 4_1)

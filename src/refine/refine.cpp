@@ -17,6 +17,12 @@ namespace sph::refine {
 
 double Params::d_ref(int level) const { return std::ldexp(d_ref0, -level); }
 
+int Params::dynamic_level(double h) const {
+  for (std::size_t i = 0; i < h_levels.size(); ++i)
+    if (h_level_k[i] >= 1 && h_levels[i] == h) return h_level_k[i];
+  return 0;
+}
+
 double halo_margin(const Params& p) {
   const double a = 0.5 * p.epsilon * p.d_ref0;
   return p.pattern == Pattern::Aligned ? a : std::numbers::sqrt2 * a;
@@ -42,29 +48,27 @@ double rotation_angle(const Params& p, std::uint64_t id) {
 }
 
 template <int Dim>
+bool meets_criterion(const Params& p, const Vec<Dim>& x, const Vec<Dim>& v) {
+  if (p.criterion == Criterion::Velocity)
+    return v.squaredNorm() > p.velocity_threshold * p.velocity_threshold;
+  for (const auto& z : p.zones) {
+    bool in = true;
+    for (int d = 0; d < Dim && in; ++d) {
+      const auto k = static_cast<std::size_t>(d);
+      in = x[d] >= z.lower[k] && x[d] <= z.upper[k];
+    }
+    if (in) return true;
+  }
+  return false;
+}
+
+template <int Dim>
 std::vector<std::uint32_t> select_candidates(const ParticleSet<Dim>& ps, const Params& p) {
   std::vector<std::uint32_t> out;
-  const double thr2 = p.velocity_threshold * p.velocity_threshold;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (static_cast<int>(ps.level[i]) >= p.max_level) continue;
     if (ps.kind[i] != static_cast<std::uint8_t>(Kind::Fluid)) continue;
-    bool take = false;
-    if (p.criterion == Criterion::Velocity) {
-      take = ps.v[i].squaredNorm() > thr2;
-    } else {
-      for (const auto& z : p.zones) {
-        bool in = true;
-        for (int d = 0; d < Dim && in; ++d) {
-          const auto k = static_cast<std::size_t>(d);
-          in = ps.x[i][d] >= z.lower[k] && ps.x[i][d] <= z.upper[k];
-        }
-        if (in) {
-          take = true;
-          break;
-        }
-      }
-    }
-    if (take) out.push_back(static_cast<std::uint32_t>(i));
+    if (meets_criterion<Dim>(p, ps.x[i], ps.v[i])) out.push_back(static_cast<std::uint32_t>(i));
   }
   return out;
 }
@@ -176,6 +180,7 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
       ps.vh[i] = ps.v[n];
       ps.rhoh[i] = D.rho;
       ps.vvisc[i] = ps.v[n];
+      if (ps.calm_on) ps.calm[i] = 0;  // a daughter starts its calm count afresh
       // v, a, drho, kind: the parent's (copied).
     }
   }
@@ -187,6 +192,7 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
   return stats;
 }
 
+template bool meets_criterion<2>(const Params&, const Vec<2>&, const Vec<2>&);
 template std::vector<std::uint32_t> select_candidates<2>(const ParticleSet<2>&, const Params&);
 template SplitStats split<2>(ParticleSet<2>&, const CellList<2>&, const std::vector<std::uint32_t>&,
                              const Params&, const Walls<2>&, const TaitEos&);

@@ -103,6 +103,22 @@ struct Params {
   double d_ref0 = 0;           ///< initial spacing (resolution.dx) [m]
   /// Minimum distance of a daughter from a wall plane, in units of d_ref(level+1).
   double wall_clearance = 0.25;
+  // --- coarsening (src/refine/merge.hpp) ---
+  bool merge = false;                   ///< refinement.merge.enabled (with mode dynamic)
+  double merge_velocity_threshold = 5;  ///< calm where |v| < this [m/s] (velocity criterion)
+  std::uint64_t merge_min_steps = 100;  ///< steps every sibling must have been calm
+  std::uint64_t merge_every = 10;       ///< steps between merge waves
+  /// Every smoothing length a particle can have: for each block,
+  /// h_over_dx dx / 2^s (its static splits s), then alpha times that, level
+  /// by level up to max_level, computed as the split computes it (alpha * h);
+  /// h_level_k[i] is the number of dynamic splits behind h_levels[i]. A merge
+  /// gives the parent the entry whose alpha-multiple is its daughters' h, so
+  /// a merged particle has its original h to the bit.
+  std::vector<double> h_levels;
+  std::vector<int> h_level_k;
+  /// Dynamic splits behind a particle of smoothing length h: k of the first
+  /// entry of h_levels equal to h with k >= 1, else 0 (an original particle).
+  int dynamic_level(double h) const;
 
   /// Spacing of level k: d_ref0 / 2^k [m].
   double d_ref(int level) const;
@@ -121,6 +137,11 @@ double rotation_angle(const Params& p, std::uint64_t id);
 /// Uniform double in [0, 1) from (key, counter): SplitMix64 finaliser applied
 /// twice (counter-based; Steele, Lea & Flood 2014), 53 random bits.
 double counter_uniform(std::uint64_t key, std::uint64_t counter);
+
+/// The refinement criterion at one point: |v| > threshold (velocity) or x
+/// inside one of the zones (zone).
+template <int Dim>
+bool meets_criterion(const Params& p, const Vec<Dim>& x, const Vec<Dim>& v);
 
 /// The refinement criterion (velocity: |v| > threshold; zone: inside any
 /// box), over the owned particles with level < max_level. Ascending indices.

@@ -1,0 +1,374 @@
+// Coarsening: the calm counters and the merge of sibling groups; see the
+// header for the test, the merged particle's fields and the rank argument.
+#include "src/refine/merge.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <stdexcept>
+#include <unordered_map>
+#include <utility>
+
+namespace sph::refine {
+
+template <int Dim>
+std::uint64_t update_calm(ParticleSet<Dim>& ps, const Params& p, int every) {
+  const double thr2 = p.merge_velocity_threshold * p.merge_velocity_threshold;
+  const auto step = static_cast<std::uint64_t>(std::max(every, 1));
+  std::uint64_t ready = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    bool calm = ps.kind[i] == static_cast<std::uint8_t>(Kind::Fluid) && p.dynamic_level(ps.h[i]) >= 1;
+    if (calm) {
+      if (p.criterion == Criterion::Velocity)
+        calm = ps.v[i].squaredNorm() < thr2;
+      else
+        calm = !meets_criterion<Dim>(p, ps.x[i], ps.v[i]);
+    }
+    ps.calm[i] = calm ? std::min<std::uint64_t>(ps.calm[i] + step, std::uint64_t{1} << 62) : 0;
+    if (ps.calm[i] >= p.merge_min_steps) ++ready;
+  }
+  return ready;
+}
+
+double parent_h(const Params& p, double h_d) {
+  for (std::size_t i = 0; i < p.h_levels.size(); ++i)
+    if (p.h_level_k[i] < p.max_level && p.alpha * p.h_levels[i] == h_d) return p.h_levels[i];
+  return h_d / p.alpha;
+}
+
+template <int Dim>
+MergeStats merge(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls, const TaitEos& eos) {
+  static_assert(Dim == 2, "refine::merge: groups of four daughters are 2D only");
+  using V = Vec<Dim>;
+  constexpr int kSiblings = 4;
+  constexpr std::int64_t kNone = -1;
+  MergeStats stats;
+  const std::size_t n_local = ps.n_local();
+
+  // The calm candidates of level >= 1 among owned + halo, by parent id. A
+  // slot taken twice (a periodic image beside the particle itself) keeps the
+  // entry inside the tank on the periodic axes: the particle, not its image.
+  auto inside = [&](std::size_t k) {
+    for (int d = 0; d < Dim; ++d)
+      if (walls.periodic(d) && (ps.x[k][d] < walls.lower[d] || ps.x[k][d] >= walls.upper[d])) return false;
+    return true;
+  };
+  // Every entry of dynamic level >= 1 (calm or not) by parent id: a group
+  // waits while a sibling is present but not calm yet, and its calm members
+  // are orphans when a sibling is absent or the group fails the distance test.
+  std::unordered_map<std::uint64_t, std::array<std::int64_t, kSiblings>> groups;
+  for (std::size_t k = 0; k < n_local; ++k) {
+    if (ids::level_of(ps.id[k]) < 1 || ps.kind[k] != static_cast<std::uint8_t>(Kind::Fluid)) continue;
+    auto [it, fresh] = groups.try_emplace(ids::parent(ps.id[k]));
+    if (fresh) it->second.fill(kNone);
+    std::int64_t& slot = it->second[ids::sibling_index(ps.id[k])];
+    if (slot == kNone || (!inside(static_cast<std::size_t>(slot)) && inside(k)))
+      slot = static_cast<std::int64_t>(k);
+  }
+
+  struct Parent {
+    std::uint64_t id;
+    std::size_t first;  ///< owned index of sibling 0 (every field copied from it, then set)
+    V x, v, a;
+    double m, rho, drho, h, cost;
+  };
+  enum class Verdict { Merge, Wait, Orphan };
+  std::vector<Parent> made;
+  std::vector<char> remove(ps.n_owned, 0);
+  std::unordered_map<std::uint64_t, Verdict> decided;
+  const std::uint64_t orphan_steps = 2 * p.merge_min_steps;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (ps.calm[i] < p.merge_min_steps) continue;
+    if (ids::level_of(ps.id[i]) < 1) {  // an adopted parent: no siblings
+      if (ps.calm[i] >= orphan_steps) stats.orphans.push_back(ps.id[i]);
+      continue;
+    }
+    const std::uint64_t P = ids::parent(ps.id[i]);
+    auto known = decided.find(P);
+    if (known == decided.end()) {
+      Verdict verdict = Verdict::Orphan;  // a sibling absent: split further, or beyond the halo
+      const auto& s = groups.at(P);
+      if (std::none_of(s.begin(), s.end(), [](auto q) { return q == kNone; })) {
+        const auto k0 = static_cast<std::size_t>(s[0]);
+        // Offsets from sibling 0 (minimum image on periodic axes).
+        std::array<V, kSiblings> off;
+        double M = 0, vol = 0, cost = 0, drho = 0;
+        V mx = V::Zero(), mv = V::Zero(), ma = V::Zero();
+        bool same = true, calm = true;
+        for (int d = 0; d < kSiblings; ++d) {
+          const auto k = static_cast<std::size_t>(s[static_cast<std::size_t>(d)]);
+          V o = ps.x[k] - ps.x[k0];
+          for (int a = 0; a < Dim; ++a)
+            if (walls.periodic(a)) {
+              const double L = walls.upper[a] - walls.lower[a];
+              if (o[a] > 0.5 * L) o[a] -= L;
+              if (o[a] < -0.5 * L) o[a] += L;
+            }
+          off[static_cast<std::size_t>(d)] = o;
+          same = same && ps.h[k] == ps.h[k0] && ps.level[k] == ps.level[k0];
+          calm = calm && ps.calm[k] >= p.merge_min_steps;
+          M += ps.m[k];
+          vol += ps.m[k] / ps.rho[k];
+          mx += ps.m[k] * o;
+          mv += ps.m[k] * ps.v[k];
+          ma += ps.m[k] * ps.a[k];
+          drho += ps.m[k] * ps.drho[k];
+          cost += ps.cost[k];
+        }
+        const V c = mx / M;  // centre of mass, relative to sibling 0
+        const double hP = parent_h(p, ps.h[k0]);
+        bool near = same;
+        for (int d = 0; d < kSiblings && near; ++d)
+          near = (off[static_cast<std::size_t>(d)] - c).norm() <= hP;
+        V x = ps.x[k0] + c;
+        wrap_periodic(x, walls);
+        const V v = mv / M;
+        if (!near)
+          verdict = Verdict::Orphan;
+        else if (!calm || meets_criterion<Dim>(p, x, v))
+          verdict = Verdict::Wait;
+        else
+          verdict = Verdict::Merge;
+        if (verdict == Verdict::Merge && k0 < ps.n_owned) {
+          double dke = 0, dL = 0;
+          for (int d = 0; d < kSiblings; ++d) {
+            const auto k = static_cast<std::size_t>(s[static_cast<std::size_t>(d)]);
+            const V dx = off[static_cast<std::size_t>(d)] - c, dv = ps.v[k] - v;
+            dke -= 0.5 * ps.m[k] * dv.squaredNorm();
+            dL -= ps.m[k] * (dx[0] * dv[1] - dx[1] * dv[0]);
+          }
+          stats.kinetic_change += dke;
+          stats.angular_change += dL;
+          stats.changes.push_back({P, dke, dL});
+          if (std::any_of(s.begin(), s.end(),
+                          [&](auto k) { return static_cast<std::size_t>(k) >= ps.n_owned; }))
+            ++stats.across;
+          made.push_back(Parent{P, k0, x, v, ma / M, M, M / vol, drho / M, hP, cost / kSiblings});
+        }
+      }
+      known = decided.emplace(P, verdict).first;
+    }
+    if (known->second == Verdict::Merge) remove[i] = 1;
+    if (known->second == Verdict::Orphan && ps.calm[i] >= orphan_steps) stats.orphans.push_back(ps.id[i]);
+  }
+
+  ps.drop_copies();
+  for (const Parent& q : made) {
+    const std::size_t i = ps.append_copy(q.first);  // every field as sibling 0's, then:
+    ps.id[i] = q.id;
+    ps.x[i] = q.x;
+    ps.v[i] = q.v;
+    ps.a[i] = q.a;
+    ps.m[i] = q.m;
+    ps.rho[i] = q.rho;
+    ps.p[i] = eos.pressure(q.rho);
+    ps.drho[i] = q.drho;
+    ps.h[i] = q.h;
+    ps.level[i] = static_cast<std::uint8_t>(ps.level[i] - 1);
+    ps.vh[i] = q.v;
+    ps.rhoh[i] = q.rho;
+    ps.vvisc[i] = q.v;
+    ps.cost[i] = q.cost;
+    ps.calm[i] = 0;
+  }
+  remove.resize(ps.size(), 0);
+  stats.merged = made.size();
+  stats.removed = static_cast<std::uint64_t>(std::count(remove.begin(), remove.end(), 1));
+  ps.n_owned = ps.size();
+  ps.remove_owned(remove);
+  return stats;
+}
+
+// --- adoption: orphans whose siblings are gone or far away -----------------
+
+namespace {
+constexpr int kOrphanDoubles = 13;  // id bits, x(2), v(2), a(2), m, rho, drho, h, cost, level
+}
+
+template <int Dim>
+std::vector<double> pack_orphans(const ParticleSet<Dim>& ps, const std::vector<std::uint64_t>& orphans) {
+  static_assert(Dim == 2);
+  std::vector<double> out;
+  std::vector<std::uint64_t> sorted(orphans);
+  std::sort(sorted.begin(), sorted.end());
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!std::binary_search(sorted.begin(), sorted.end(), ps.id[i])) continue;
+    double id;
+    std::memcpy(&id, &ps.id[i], sizeof id);
+    out.insert(out.end(),
+               {id, ps.x[i][0], ps.x[i][1], ps.v[i][0], ps.v[i][1], ps.a[i][0], ps.a[i][1], ps.m[i],
+                ps.rho[i], ps.drho[i], ps.h[i], ps.cost[i], static_cast<double>(ps.level[i])});
+  }
+  return out;
+}
+
+template <int Dim>
+MergeStats adopt(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls, const TaitEos& eos,
+                 const std::vector<double>& all, std::uint64_t& next_origin) {
+  static_assert(Dim == 2, "refine::adopt: groups of four are 2D only");
+  using V = Vec<Dim>;
+  constexpr int kGroup = 4;
+  struct Rec {
+    std::uint64_t id;
+    V x, v, a;
+    double m, rho, drho, h, cost;
+    int level;
+  };
+  std::vector<Rec> r(all.size() / kOrphanDoubles);
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    const double* q = &all[kOrphanDoubles * k];
+    std::memcpy(&r[k].id, q, sizeof r[k].id);
+    r[k].x = V(q[1], q[2]);
+    r[k].v = V(q[3], q[4]);
+    r[k].a = V(q[5], q[6]);
+    r[k].m = q[7];
+    r[k].rho = q[8];
+    r[k].drho = q[9];
+    r[k].h = q[10];
+    r[k].cost = q[11];
+    r[k].level = static_cast<int>(q[12]);
+  }
+  // Every rank holds the same list: sorted by id, grouped greedily in that
+  // order, the same groups everywhere.
+  std::sort(r.begin(), r.end(), [](const Rec& a, const Rec& b) { return a.id < b.id; });
+  auto min_image = [&](V o) {
+    for (int d = 0; d < Dim; ++d)
+      if (walls.periodic(d)) {
+        const double L = walls.upper[d] - walls.lower[d];
+        if (o[d] > 0.5 * L) o[d] -= L;
+        if (o[d] < -0.5 * L) o[d] += L;
+      }
+    return o;
+  };
+  // Buckets of side 2 h_max (the largest h among the records): a partner
+  // lies within 2 h_P <= 2 h_max of the first member.
+  double hb = 0;
+  for (const Rec& q : r) hb = std::max(hb, parent_h(p, q.h));
+  const double side = 2.0 * std::max(hb, 1e-300);
+  auto key = [&](const V& x) {
+    const auto i = static_cast<std::int64_t>(std::floor((x[0] - walls.lower[0]) / side));
+    const auto j = static_cast<std::int64_t>(std::floor((x[1] - walls.lower[1]) / side));
+    return std::pair<std::int64_t, std::int64_t>(i, j);
+  };
+  std::map<std::pair<std::int64_t, std::int64_t>, std::vector<std::size_t>> grid;
+  for (std::size_t k = 0; k < r.size(); ++k) grid[key(r[k].x)].push_back(k);
+  const auto nb = static_cast<std::int64_t>(std::ceil((walls.upper[0] - walls.lower[0]) / side));
+  const auto mb = static_cast<std::int64_t>(std::ceil((walls.upper[1] - walls.lower[1]) / side));
+
+  std::unordered_map<std::uint64_t, std::size_t> mine;  // owned index by id
+  for (std::size_t i = 0; i < ps.n_owned; ++i) mine.emplace(ps.id[i], i);
+
+  MergeStats stats;
+  std::vector<char> used(r.size(), 0), remove(ps.n_owned, 0);
+  struct Made {
+    std::size_t first;
+    std::uint64_t id;
+    V x, v, a;
+    double m, rho, drho, h, cost;
+  };
+  std::vector<Made> made;
+  std::vector<std::pair<double, std::size_t>> cand;
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    if (used[k]) continue;
+    const Rec& f = r[k];
+    const double hP = parent_h(p, f.h);
+    cand.clear();
+    const auto [ci, cj] = key(f.x);
+    for (std::int64_t di = -1; di <= 1; ++di)
+      for (std::int64_t dj = -1; dj <= 1; ++dj) {
+        std::int64_t i = ci + di, j = cj + dj;
+        if (walls.periodic(0)) i = (i % nb + nb) % nb;
+        if (walls.periodic(1)) j = (j % mb + mb) % mb;
+        const auto it = grid.find({i, j});
+        if (it == grid.end()) continue;
+        for (const std::size_t q : it->second) {
+          if (q == k || used[q] || r[q].h != f.h || r[q].m != f.m || r[q].level != f.level) continue;
+          const double d = min_image(r[q].x - f.x).norm();
+          if (d <= 2.0 * hP) cand.emplace_back(d, q);
+        }
+      }
+    if (cand.size() < kGroup - 1) continue;
+    // The three nearest (ties by id order: q is the index in the sorted list).
+    std::sort(cand.begin(), cand.end());
+    std::array<std::size_t, kGroup> g{k, cand[0].second, cand[1].second, cand[2].second};
+    std::sort(g.begin(), g.end());
+    const Rec& r0 = r[g[0]];
+    std::array<V, kGroup> off;
+    double M = 0, vol = 0, drho = 0, cost = 0;
+    V mx = V::Zero(), mv = V::Zero(), ma = V::Zero();
+    for (int d = 0; d < kGroup; ++d) {
+      const Rec& q = r[g[static_cast<std::size_t>(d)]];
+      off[static_cast<std::size_t>(d)] = min_image(q.x - r0.x);
+      M += q.m;
+      vol += q.m / q.rho;
+      mx += q.m * off[static_cast<std::size_t>(d)];
+      mv += q.m * q.v;
+      ma += q.m * q.a;
+      drho += q.m * q.drho;
+      cost += q.cost;
+    }
+    const V c = mx / M;
+    bool near = true;
+    for (int d = 0; d < kGroup && near; ++d) near = (off[static_cast<std::size_t>(d)] - c).norm() <= hP;
+    V x = r0.x + c;
+    wrap_periodic(x, walls);
+    const V v = mv / M;
+    if (!near || meets_criterion<Dim>(p, x, v)) continue;
+    for (const std::size_t q : g) used[q] = 1;
+    if (next_origin > ids::kOriginMask)
+      throw std::runtime_error("refine::adopt: no fresh original id left (2^40 used)");
+    const std::uint64_t id = next_origin++;  // the same on every rank: the same list, the same order
+    for (const std::size_t q : g) {
+      const auto it = mine.find(r[q].id);
+      if (it != mine.end()) remove[it->second] = 1;
+    }
+    const auto own0 = mine.find(r0.id);
+    if (own0 == mine.end()) continue;  // another rank creates it
+    double dke = 0, dL = 0;
+    for (int d = 0; d < kGroup; ++d) {
+      const Rec& q = r[g[static_cast<std::size_t>(d)]];
+      const V dx = off[static_cast<std::size_t>(d)] - c, dv = q.v - v;
+      dke -= 0.5 * q.m * dv.squaredNorm();
+      dL -= q.m * (dx[0] * dv[1] - dx[1] * dv[0]);
+    }
+    stats.kinetic_change += dke;
+    stats.angular_change += dL;
+    stats.changes.push_back({id, dke, dL});
+    made.push_back({own0->second, id, x, v, ma / M, M, M / vol, drho / M, hP, cost / kGroup});
+  }
+  for (const Made& q : made) {
+    const std::size_t i = ps.append_copy(q.first);
+    ps.id[i] = q.id;
+    ps.x[i] = q.x;
+    ps.v[i] = q.v;
+    ps.a[i] = q.a;
+    ps.m[i] = q.m;
+    ps.rho[i] = q.rho;
+    ps.p[i] = eos.pressure(q.rho);
+    ps.drho[i] = q.drho;
+    ps.h[i] = q.h;
+    ps.level[i] = static_cast<std::uint8_t>(ps.level[i] - 1);
+    ps.vh[i] = q.v;
+    ps.rhoh[i] = q.rho;
+    ps.vvisc[i] = q.v;
+    ps.cost[i] = q.cost;
+    ps.calm[i] = 0;
+  }
+  remove.resize(ps.size(), 0);
+  stats.merged = made.size();
+  stats.removed = static_cast<std::uint64_t>(std::count(remove.begin(), remove.end(), 1));
+  ps.n_owned = ps.size();
+  ps.remove_owned(remove);
+  return stats;
+}
+
+template std::vector<double> pack_orphans<2>(const ParticleSet<2>&, const std::vector<std::uint64_t>&);
+template MergeStats adopt<2>(ParticleSet<2>&, const Params&, const Walls<2>&, const TaitEos&,
+                             const std::vector<double>&, std::uint64_t&);
+template std::uint64_t update_calm<2>(ParticleSet<2>&, const Params&, int);
+template MergeStats merge<2>(ParticleSet<2>&, const Params&, const Walls<2>&, const TaitEos&);
+
+}  // namespace sph::refine

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Merging inside water at rest creates no flow: the tank at rest
+# (cases/hydrostatic.yaml) with its middle third split at the first step
+# (zone criterion), run to 0.5 s; then continued from its checkpoint with the
+# zone moved out of the tank and merging on, to 1.5 s: every group of four
+# merges back (the original 1600 particles, each with its own id), and the
+# largest speed stays below 1% of sqrt(g H) at every diagnostics row after
+# the restart (measured: 0.57% in the 0.1 s after the merge, 0.20% after it;
+# 0.60% while refined, at this alpha_Pi = 0.5).
+# Usage: merge_tank.sh SPLITSPH SOURCE_DIR
+set -euo pipefail
+bin=$1
+src=$2
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+common=(--quiet --set refinement.mode=dynamic --set refinement.criterion=zone --set refinement.merge.enabled=true
+        --set output.diagnostics_every=10 --set output.snapshot_every=0.25)
+"$bin" run "$src/cases/hydrostatic.yaml" "${common[@]}" --out "$out" --set time.end=0.5 \
+  --set "refinement.zones=[{lower: [0.1666667, 0], upper: [0.3333333, 0.5]}]"
+"$bin" run "$src/cases/hydrostatic.yaml" "${common[@]}" --out "$out" --set time.end=1.5 \
+  --set "refinement.zones=[{lower: [2, 2], upper: [3, 3]}]" --restart latest
+/usr/bin/python3 - "$out" <<'PY'
+import csv, json, math, sys
+out = sys.argv[1]
+run = json.load(open(f"{out}/run.json"))
+split, merged, final = run["particles_split"], run["particles_merged"], run["final_particles"]
+print(f"merge_tank: {split} split, {merged} merged, {final} particles at the end")
+if split < 500 or merged != split or final != 1600:
+    sys.exit("FAIL: every split group must merge back to the original 1600 particles")
+lim = 0.01 * math.sqrt(9.81 * 0.5)
+worst = 0.0
+with open(f"{out}/diagnostics.csv") as f:
+    for row in csv.DictReader(f):
+        if float(row["time"]) > 0.5:
+            worst = max(worst, float(row["max_speed"]))
+print(f"merge_tank: largest speed after the restart {worst / math.sqrt(9.81 * 0.5):.3g} sqrt(gH)")
+if worst >= lim:
+    sys.exit(f"FAIL: largest speed {worst} m/s >= 1% of sqrt(gH) = {lim} m/s")
+PY
