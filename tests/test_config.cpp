@@ -173,3 +173,18 @@ TEST(Config, PointProbes) {
   expect_error(kGood, {"--set output.probes.points", "outside the tank"},
                {"output.probes.points=[{name: A, position: [9, 1]}]"});
 }
+
+TEST(Config, MergeKeys) {
+  // Defaults: off, half the split threshold, 100 calm steps, a wave every 10 steps.
+  const sph::CaseConfig c = sph::parse_case(kGood, "case.yaml", {"refinement.velocity_threshold=8"});
+  EXPECT_FALSE(c.refinement.merge.enabled);
+  EXPECT_DOUBLE_EQ(c.refinement.merge.velocity_threshold, 4.0);
+  EXPECT_EQ(c.refinement.merge.min_steps, 100);
+  EXPECT_EQ(c.refinement.merge.every, 10);
+  EXPECT_DOUBLE_EQ(c.resolved["refinement"]["merge"]["velocity_threshold"].as<double>(), 4.0);
+  // The merge threshold must lie below the split threshold (velocity criterion).
+  expect_error(kGood, {"refinement.merge.velocity_threshold", "below refinement.velocity_threshold"},
+               {"refinement.merge.velocity_threshold=12"});
+  expect_error(kGood, {"refinement.merge.min_steps", "out of range"}, {"refinement.merge.min_steps=0"});
+  expect_error(kGood, {"refinement.merge", "unknown"}, {"refinement.merge.enable=true"});
+}
