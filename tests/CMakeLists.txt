@@ -231,6 +231,32 @@ add_test(NAME merge_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/
 set_tests_properties(merge_counts PROPERTIES FIXTURES_REQUIRED "merge_np1;merge_np2;merge_np3;merge_np4"
                      LABELS system)
 
+# Three levels (slow, ~30 s a run): the drop splash with max_level 3 (4,700
+# particles at the peak, levels 0-3 side by side) to t = 1.8 s, 890 merges;
+# 1 and 2 ranks bitwise. The density bound is lowered as in the dam break
+# (README "Coarsening": a level-3 spray particle reaches 0.5 rho0).
+set(SPLITSPH_LEVEL3_ARGS run ${CMAKE_SOURCE_DIR}/cases/drop_splash.yaml --quiet --set refinement.mode=dynamic
+    --set refinement.max_level=3 --set refinement.merge.enabled=true --set fluid.density_min=100
+    --set time.end=1.8 --set output.snapshot_every=10 --set output.diagnostics_every=50)
+foreach(np 1 2)
+  add_test(NAME merge_level3_run_np${np}
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe $<TARGET_FILE:splitsph>
+                   ${SPLITSPH_LEVEL3_ARGS} --out ${CMAKE_CURRENT_BINARY_DIR}/merge_level3/np${np})
+  set_tests_properties(merge_level3_run_np${np} PROPERTIES PROCESSORS ${np} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                       FIXTURES_SETUP merge_level3_np${np} LABELS "mpi;system;slow")
+endforeach()
+add_test(NAME merge_level3_identical_np1_np2
+         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
+                 ${CMAKE_CURRENT_BINARY_DIR}/merge_level3/np1/snapshots/snapshot_000001.h5
+                 ${CMAKE_CURRENT_BINARY_DIR}/merge_level3/np2/snapshots/snapshot_000001.h5)
+set_tests_properties(merge_level3_identical_np1_np2 PROPERTIES
+                     FIXTURES_REQUIRED "merge_level3_np1;merge_level3_np2" LABELS "system;slow")
+add_test(NAME merge_level3_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/merge_checks.py 500
+                                          ${CMAKE_CURRENT_BINARY_DIR}/merge_level3/np1
+                                          ${CMAKE_CURRENT_BINARY_DIR}/merge_level3/np2)
+set_tests_properties(merge_level3_counts PROPERTIES FIXTURES_REQUIRED "merge_level3_np1;merge_level3_np2"
+                     LABELS "system;slow")
+
 # Merging in water at rest: every group merges back, no flow (tests/merge_tank.sh).
 add_test(NAME merge_tank COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/merge_tank.sh $<TARGET_FILE:splitsph>
                                  ${CMAKE_SOURCE_DIR})

@@ -477,3 +477,45 @@ TEST(Merge, AdoptionTheSameOnTwoRanks) {
       EXPECT_EQ(r->m[i], one.m[j]);
     }
 }
+
+TEST(Merge, ThreeLevelsDownAndBack) {
+  // Split a patch of the set three times (levels 1, 2, 3), then merge wave by
+  // wave: 3 -> 2 -> 1 -> 0, the original particles back (ids, masses, h to the bit).
+  const PS base = fluid(8);
+  const rf::Params p = params();  // max_level 3
+  PS ps = base;
+  for (int level = 0; level < 3; ++level) {
+    double hmax = 0, hmin = 1e300;
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      hmax = std::max(hmax, ps.h[i]), hmin = std::min(hmin, ps.h[i]);
+    std::vector<std::uint32_t> parents;
+    for (std::size_t i = 0; i < ps.n_owned; ++i)
+      if (ps.x[i][0] > 0.3 && ps.x[i][0] < 0.7 && ps.x[i][1] > 0.15 && ps.x[i][1] < 0.45 &&
+          ps.level[i] == level)
+        parents.push_back(static_cast<std::uint32_t>(i));
+    ASSERT_FALSE(parents.empty());
+    const auto w = tank();
+    sph::add_wall_ghosts(ps, w, 2 * hmax, eos(), V(V::Zero()));
+    sph::CellList<2> cells;
+    cells.build(ps.x, ps.id, ps.h, ps.size(), w.lower, sph::CellList<2>::default_cell_size(hmin, hmax));
+    rf::split(ps, cells, parents, p, w, eos());
+  }
+  std::size_t n3 = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) n3 += ps.level[i] == 3;
+  ASSERT_GT(n3, 500u);
+  for (int wave = 0; wave < 3; ++wave) {
+    make_calm(ps, p.merge_min_steps);
+    const auto st = rf::merge(ps, p, tank(), eos());
+    EXPECT_GT(st.merged, 0u) << "wave " << wave;
+  }
+  EXPECT_EQ(ps.n_owned, base.n_owned);
+  const auto a = by_id(base), b = by_id(ps);
+  for (const auto& [id, i] : a) {
+    ASSERT_TRUE(b.contains(id)) << id;
+    const std::size_t j = b.at(id);
+    EXPECT_EQ(ps.m[j], base.m[i]);
+    EXPECT_EQ(ps.h[j], base.h[i]);
+    EXPECT_EQ(ps.level[j], 0);
+    EXPECT_LE((ps.x[j] - base.x[i]).norm(), 1e-14);
+  }
+}
