@@ -230,7 +230,7 @@ void Runner::initialise() {
     // Fresh ids of adopted groups (refine::adopt) start above every original one.
     double top = 0;
     for (std::size_t i = 0; i < ps_.n_owned; ++i)
-      top = std::max(top, static_cast<double>(ps_.id[i] & ids::kOriginMask));  // < 2^40: exact
+      top = std::max(top, static_cast<double>(ps_.id[i] & ids::kOriginMask<Dim>));  // < 2^40: exact
     next_origin_ = static_cast<std::uint64_t>(decomp_->max(top)) + 1;
   }
   for (std::size_t i = 0; i < ps_.n_owned; ++i) ps_.p[i] = eos_.pressure(ps_.rho[i]);
@@ -544,19 +544,19 @@ void Runner::merge_wave() {
     for (const auto& c : st.changes) {
       double id;
       std::memcpy(&id, &c.id, sizeof id);  // the id's bits ride in a double
-      mine.insert(mine.end(), {id, c.kinetic, c.angular});
+      mine.insert(mine.end(), {id, c.kinetic, c.angular[2]});
     }
     const std::vector<double> all = decomp_->allgatherv(mine);
     std::vector<refine::MergeStats::Change> ch(all.size() / 3);
     for (std::size_t k = 0; k < ch.size(); ++k) {
       std::memcpy(&ch[k].id, &all[3 * k], sizeof ch[k].id);
       ch[k].kinetic = all[3 * k + 1];
-      ch[k].angular = all[3 * k + 2];
+      ch[k].angular = {0, 0, all[3 * k + 2]};  // 2D: z
     }
     std::sort(ch.begin(), ch.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
     for (const auto& c : ch) {
       sums[0] += c.kinetic;
-      sums[1] += c.angular;
+      sums[1] += c.angular[2];
     }
     ++merge_waves_;
     particles_merged_ += counts[0];

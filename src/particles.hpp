@@ -217,36 +217,53 @@ struct ParticleSet {
   }
 };
 
-/// Global ids. Bits 0..39: index of the original particle; bits 40..55: the
-/// path of daughter indices (2 bits per level); bits 56..58: level; bits
-/// 59..63: wall-ghost code (0 for real particles). Ghost ids are only sort keys.
+/// Global ids. In 2D: bits 0..39 the index of the original particle, bits
+/// 40..55 the path of daughter indices (2 bits per level, 8 levels); in 3D:
+/// bits 0..34 the original index, bits 35..55 the path (3 bits per level, 7
+/// levels). Both: bits 56..58 the level (dynamic splits), bits 59..63 the
+/// wall-ghost code (0 for real particles). Ghost ids are only sort keys.
+/// The functions take the dimension (default 2): a split makes 2^Dim daughters.
 namespace ids {
 inline constexpr int kLevelShift = 56;
-inline constexpr int kPathShift = 40;
 inline constexpr int kGhostShift = 59;
 inline constexpr int kMaxLevel = 7;
-inline constexpr std::uint64_t kOriginMask = (std::uint64_t{1} << kPathShift) - 1;
 inline constexpr std::uint64_t kRealMask = (std::uint64_t{1} << kGhostShift) - 1;
+/// Bits per level of the daughter path, and where the path starts.
+template <int Dim = 2>
+inline constexpr int kPathBits = Dim;
+template <int Dim = 2>
+inline constexpr int kPathShift = kLevelShift - (Dim == 2 ? 16 : 21);
+/// The original particle's index bits.
+template <int Dim = 2>
+inline constexpr std::uint64_t kOriginMask = (std::uint64_t{1} << kPathShift<Dim>)-1;
 
 inline std::uint64_t level_of(std::uint64_t id) { return (id >> kLevelShift) & 7u; }
-/// Index (0..3) of a daughter among its siblings; precondition level_of(id) >= 1.
+/// Index (0 .. 2^Dim - 1) of a daughter among its siblings; precondition level_of(id) >= 1.
+template <int Dim = 2>
 inline unsigned sibling_index(std::uint64_t id) {
+  constexpr int B = kPathBits<Dim>;
   const std::uint64_t lev = level_of(id);
-  return static_cast<unsigned>((id >> (kPathShift + 2 * (lev - 1))) & 3u);
+  return static_cast<unsigned>((id >> (kPathShift<Dim> + B * (lev - 1))) & ((1u << B) - 1));
 }
 /// Id of the parent of a daughter (the inverse of daughter()); precondition level_of(id) >= 1.
+template <int Dim = 2>
 inline std::uint64_t parent(std::uint64_t id) {
+  constexpr int B = kPathBits<Dim>;
+  constexpr std::uint64_t path_mask = (std::uint64_t{1} << (kLevelShift - kPathShift<Dim>)) - 1;
   const std::uint64_t lev = level_of(id);
-  const std::uint64_t path = (id >> kPathShift) & 0xFFFFu;
-  const std::uint64_t up = path & ~(std::uint64_t{3} << (2 * (lev - 1)));
-  return (id & kOriginMask) | (up << kPathShift) | ((lev - 1) << kLevelShift);
+  const std::uint64_t path = (id >> kPathShift<Dim>)&path_mask;
+  const std::uint64_t up = path & ~(((std::uint64_t{1} << B) - 1) << (B * (lev - 1)));
+  return (id & kOriginMask<Dim>) | (up << kPathShift<Dim>) | ((lev - 1) << kLevelShift);
 }
-/// Id of daughter k (0..3) of the particle `parent`.
+/// Id of daughter k (0 .. 2^Dim - 1) of the particle `parent`.
+template <int Dim = 2>
 inline std::uint64_t daughter(std::uint64_t parent, unsigned k) {
+  constexpr int B = kPathBits<Dim>;
+  constexpr std::uint64_t path_mask = (std::uint64_t{1} << (kLevelShift - kPathShift<Dim>)) - 1;
   const std::uint64_t lev = level_of(parent);
-  const std::uint64_t path = (parent >> kPathShift) & 0xFFFFu;
-  const std::uint64_t new_path = path | (std::uint64_t{k} << (2 * lev));
-  return (parent & kOriginMask) | (new_path << kPathShift) | ((lev + 1) << kLevelShift);
+  const std::uint64_t path = (parent >> kPathShift<Dim>)&path_mask;
+  const std::uint64_t new_path = path | (std::uint64_t{k} << (B * lev));
+  return (parent & kOriginMask<Dim>) | (new_path << kPathShift<Dim>) | ((lev + 1) << kLevelShift);
 }
 inline std::uint64_t ghost(std::uint64_t id, unsigned code) {
   return (id & kRealMask) | (std::uint64_t{code} << kGhostShift);

@@ -67,7 +67,7 @@ double unit(std::uint64_t seed) { return static_cast<double>(splitmix64(seed) >>
 std::uint64_t make_id(std::uint64_t k) {
   return k % 7 == 3 ? sph::ids::daughter(k, static_cast<unsigned>(k % 4)) : k;
 }
-std::uint64_t origin(std::uint64_t id) { return id & sph::ids::kOriginMask; }
+std::uint64_t origin(std::uint64_t id) { return id & sph::ids::kOriginMask<>; }
 
 std::vector<std::uint64_t> all_ids() {
   std::vector<std::uint64_t> ids(kN);

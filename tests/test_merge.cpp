@@ -232,11 +232,11 @@ TEST(Merge, ConservesMassAndMomentumReportsEnergyAndAngularMomentum) {
   EXPECT_LE(std::abs(after.py - before.py), 1e-14 * before.scale_p);
   EXPECT_LT(st.kinetic_change, 0);
   EXPECT_LE(std::abs((after.ke - before.ke) - st.kinetic_change), 1e-12 * before.ke);
-  EXPECT_LE(std::abs((after.L - before.L) - st.angular_change), 1e-12 * before.scale_L);
+  EXPECT_LE(std::abs((after.L - before.L) - st.angular_change[2]), 1e-12 * before.scale_L);
   EXPECT_LE(std::abs(after.volume - before.volume), 1e-14 * before.volume);
   std::printf("  %llu merges: dKE/KE %.2e, dL/sum m|x||v| %.2e, dV/V %.1e\n",
               static_cast<unsigned long long>(st.merged), st.kinetic_change / before.ke,
-              st.angular_change / before.scale_L, (after.volume - before.volume) / before.volume);
+              st.angular_change[2] / before.scale_L, (after.volume - before.volume) / before.volume);
 }
 
 TEST(Merge, GroupsThatMustNotMerge) {
@@ -420,7 +420,7 @@ TEST(Merge, OrphansAreAdoptedConservingMassAndMomentum) {
   EXPECT_LE(std::abs(after.px - before.px), 1e-14 * before.scale_p);
   EXPECT_LE(std::abs(after.py - before.py), 1e-14 * before.scale_p);
   EXPECT_LE(std::abs((after.ke - before.ke) - ad.kinetic_change), 1e-12 * before.ke);
-  EXPECT_LE(std::abs((after.L - before.L) - ad.angular_change), 1e-12 * before.scale_L);
+  EXPECT_LE(std::abs((after.L - before.L) - ad.angular_change[2]), 1e-12 * before.scale_L);
   EXPECT_LE(std::abs(after.volume - before.volume), 1e-14 * before.volume);
   std::map<std::uint64_t, int> seen;
   std::size_t fresh = 0;
@@ -517,5 +517,60 @@ TEST(Merge, ThreeLevelsDownAndBack) {
     EXPECT_EQ(ps.h[j], base.h[i]);
     EXPECT_EQ(ps.level[j], 0);
     EXPECT_LE((ps.x[j] - base.x[i]).norm(), 1e-14);
+  }
+}
+
+TEST(Merge, AcrossAPeriodicBoundary) {
+  // Periodic in x: parents next to x = 0 split into daughters on both sides
+  // of the boundary (the split wraps them); with halo images of the
+  // particles near either end present (as the runner's halo has them), each
+  // group merges back into its parent at the parent's place.
+  sph::Walls<2> w = tank();
+  w.type[0] = {sph::BoundaryType::Periodic, sph::BoundaryType::Periodic};
+  const rf::Params p = params();
+  PS base = fluid(9);
+  // Move the lattice by a quarter spacing left, wrapped: the first column sits
+  // at dx/4, and its daughters at dx/4 - 0.275 dx < 0 wrap to the far end.
+  for (std::size_t i = 0; i < base.n_owned; ++i) {
+    base.x[i][0] -= 0.25 * kDx;
+    sph::wrap_periodic(base.x[i], w);
+  }
+  PS ps = base;
+  std::vector<std::uint32_t> parents;
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (ps.x[i][0] < kDx || ps.x[i][0] > 1 - kDx) parents.push_back(static_cast<std::uint32_t>(i));
+  {
+    const double hmax = p.h_levels[0];
+    sph::add_wall_ghosts(ps, w, 2 * hmax, eos(), V(V::Zero()));
+    sph::CellList<2> cells;
+    cells.build(ps.x, ps.id, ps.h, ps.size(), V(-1, 0),
+                sph::CellList<2>::default_cell_size(p.alpha * hmax, hmax));
+    rf::split(ps, cells, parents, p, w, eos());
+  }
+  std::size_t wrapped = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) wrapped += ids::level_of(ps.id[i]) == 1 && ps.x[i][0] > 0.5;
+  ASSERT_GT(wrapped, 12u);  // the right-hand daughters of the far column and the wrapped ones
+  make_calm(ps, p.merge_min_steps);
+  // Halo images: every particle within 2 h of an end, shifted by one period.
+  const std::size_t owned = ps.n_owned;
+  for (std::size_t i = 0; i < owned; ++i) {
+    const double x = ps.x[i][0];
+    if (x < 2 * p.h_levels[0] || x > 1 - 2 * p.h_levels[0]) {
+      ps.push_back_from(ps, i);
+      ps.x.back()[0] += x < 0.5 ? 1.0 : -1.0;
+    }
+  }
+  ps.n_owned = owned;
+  ps.n_halo = ps.size() - owned;
+  const auto st = rf::merge(ps, p, w, eos());
+  EXPECT_EQ(st.merged, parents.size());
+  EXPECT_EQ(ps.n_owned, base.n_owned);
+  const auto a = by_id(base), b = by_id(ps);
+  for (const auto& [id, i] : a) {
+    ASSERT_TRUE(b.contains(id)) << id;
+    const std::size_t j = b.at(id);
+    EXPECT_LE((ps.x[j] - base.x[i]).norm(), 1e-14) << "id " << id;
+    EXPECT_GE(ps.x[j][0], 0.0);
+    EXPECT_LT(ps.x[j][0], 1.0);
   }
 }

@@ -250,7 +250,7 @@ TEST(Refine, DaughterIdsFieldsAndGeometry) {
       ASSERT_TRUE(idx.count(did));
       const std::size_t i = idx.at(did);
       EXPECT_EQ(ids::level_of(did), 1u);
-      EXPECT_EQ(did & ids::kOriginMask, pid & ids::kOriginMask);
+      EXPECT_EQ(did & ids::kOriginMask<>, pid & ids::kOriginMask<>);
       EXPECT_EQ(after.level[i], 1);
       EXPECT_EQ(after.m[i], 0.25 * base.m[n]);
       EXPECT_EQ(after.h[i], 0.7 * base.h[n]);

@@ -14,6 +14,21 @@
 
 namespace sph::refine {
 
+namespace {
+using Angular = std::array<double, 3>;
+/// L -= m (dx x dv): the z component in 2D, the vector in 3D.
+template <int Dim>
+void subtract_moment(Angular& L, double m, const Vec<Dim>& dx, const Vec<Dim>& dv) {
+  if constexpr (Dim == 2) {
+    L[2] -= m * (dx[0] * dv[1] - dx[1] * dv[0]);
+  } else {
+    L[0] -= m * (dx[1] * dv[2] - dx[2] * dv[1]);
+    L[1] -= m * (dx[2] * dv[0] - dx[0] * dv[2]);
+    L[2] -= m * (dx[0] * dv[1] - dx[1] * dv[0]);
+  }
+}
+}  // namespace
+
 template <int Dim>
 std::uint64_t update_calm(ParticleSet<Dim>& ps, const Params& p, int every) {
   const double thr2 = p.merge_velocity_threshold * p.merge_velocity_threshold;
@@ -41,9 +56,8 @@ double parent_h(const Params& p, double h_d) {
 
 template <int Dim>
 MergeStats merge(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls, const TaitEos& eos) {
-  static_assert(Dim == 2, "refine::merge: groups of four daughters are 2D only");
   using V = Vec<Dim>;
-  constexpr int kSiblings = 4;
+  constexpr int kSiblings = 1 << Dim;
   constexpr std::int64_t kNone = -1;
   MergeStats stats;
   const std::size_t n_local = ps.n_local();
@@ -62,9 +76,9 @@ MergeStats merge(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
   std::unordered_map<std::uint64_t, std::array<std::int64_t, kSiblings>> groups;
   for (std::size_t k = 0; k < n_local; ++k) {
     if (ids::level_of(ps.id[k]) < 1 || ps.kind[k] != static_cast<std::uint8_t>(Kind::Fluid)) continue;
-    auto [it, fresh] = groups.try_emplace(ids::parent(ps.id[k]));
+    auto [it, fresh] = groups.try_emplace(ids::parent<Dim>(ps.id[k]));
     if (fresh) it->second.fill(kNone);
-    std::int64_t& slot = it->second[ids::sibling_index(ps.id[k])];
+    std::int64_t& slot = it->second[ids::sibling_index<Dim>(ps.id[k])];
     if (slot == kNone || (!inside(static_cast<std::size_t>(slot)) && inside(k)))
       slot = static_cast<std::int64_t>(k);
   }
@@ -86,7 +100,7 @@ MergeStats merge(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
       if (ps.calm[i] >= orphan_steps) stats.orphans.push_back(ps.id[i]);
       continue;
     }
-    const std::uint64_t P = ids::parent(ps.id[i]);
+    const std::uint64_t P = ids::parent<Dim>(ps.id[i]);
     auto known = decided.find(P);
     if (known == decided.end()) {
       Verdict verdict = Verdict::Orphan;  // a sibling absent: split further, or beyond the halo
@@ -133,15 +147,16 @@ MergeStats merge(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
         else
           verdict = Verdict::Merge;
         if (verdict == Verdict::Merge && k0 < ps.n_owned) {
-          double dke = 0, dL = 0;
+          double dke = 0;
+          Angular dL{};
           for (int d = 0; d < kSiblings; ++d) {
             const auto k = static_cast<std::size_t>(s[static_cast<std::size_t>(d)]);
             const V dx = off[static_cast<std::size_t>(d)] - c, dv = ps.v[k] - v;
             dke -= 0.5 * ps.m[k] * dv.squaredNorm();
-            dL -= ps.m[k] * (dx[0] * dv[1] - dx[1] * dv[0]);
+            subtract_moment<Dim>(dL, ps.m[k], dx, dv);
           }
           stats.kinetic_change += dke;
-          stats.angular_change += dL;
+          for (std::size_t e = 0; e < 3; ++e) stats.angular_change[e] += dL[e];
           stats.changes.push_back({P, dke, dL});
           if (std::any_of(s.begin(), s.end(),
                           [&](auto k) { return static_cast<std::size_t>(k) >= ps.n_owned; }))
@@ -185,12 +200,13 @@ MergeStats merge(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
 // --- adoption: orphans whose siblings are gone or far away -----------------
 
 namespace {
-constexpr int kOrphanDoubles = 13;  // id bits, x(2), v(2), a(2), m, rho, drho, h, cost, level
-}
+/// Doubles per orphan record: id bits, x, v, a (Dim each), m, rho, drho, h, cost, level.
+template <int Dim>
+constexpr int kOrphanDoubles = 1 + 3 * Dim + 6;
+}  // namespace
 
 template <int Dim>
 std::vector<double> pack_orphans(const ParticleSet<Dim>& ps, const std::vector<std::uint64_t>& orphans) {
-  static_assert(Dim == 2);
   std::vector<double> out;
   std::vector<std::uint64_t> sorted(orphans);
   std::sort(sorted.begin(), sorted.end());
@@ -198,9 +214,11 @@ std::vector<double> pack_orphans(const ParticleSet<Dim>& ps, const std::vector<s
     if (!std::binary_search(sorted.begin(), sorted.end(), ps.id[i])) continue;
     double id;
     std::memcpy(&id, &ps.id[i], sizeof id);
+    out.push_back(id);
+    for (const Vec<Dim>* f : {&ps.x[i], &ps.v[i], &ps.a[i]})
+      for (int d = 0; d < Dim; ++d) out.push_back((*f)[d]);
     out.insert(out.end(),
-               {id, ps.x[i][0], ps.x[i][1], ps.v[i][0], ps.v[i][1], ps.a[i][0], ps.a[i][1], ps.m[i],
-                ps.rho[i], ps.drho[i], ps.h[i], ps.cost[i], static_cast<double>(ps.level[i])});
+               {ps.m[i], ps.rho[i], ps.drho[i], ps.h[i], ps.cost[i], static_cast<double>(ps.level[i])});
   }
   return out;
 }
@@ -208,28 +226,31 @@ std::vector<double> pack_orphans(const ParticleSet<Dim>& ps, const std::vector<s
 template <int Dim>
 MergeStats adopt(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls, const TaitEos& eos,
                  const std::vector<double>& all, std::uint64_t& next_origin) {
-  static_assert(Dim == 2, "refine::adopt: groups of four are 2D only");
   using V = Vec<Dim>;
-  constexpr int kGroup = 4;
+  constexpr int kGroup = 1 << Dim;
+  constexpr int kRec = kOrphanDoubles<Dim>;
   struct Rec {
     std::uint64_t id;
     V x, v, a;
     double m, rho, drho, h, cost;
     int level;
   };
-  std::vector<Rec> r(all.size() / kOrphanDoubles);
+  std::vector<Rec> r(all.size() / kRec);
   for (std::size_t k = 0; k < r.size(); ++k) {
-    const double* q = &all[kOrphanDoubles * k];
+    const double* q = &all[kRec * k];
     std::memcpy(&r[k].id, q, sizeof r[k].id);
-    r[k].x = V(q[1], q[2]);
-    r[k].v = V(q[3], q[4]);
-    r[k].a = V(q[5], q[6]);
-    r[k].m = q[7];
-    r[k].rho = q[8];
-    r[k].drho = q[9];
-    r[k].h = q[10];
-    r[k].cost = q[11];
-    r[k].level = static_cast<int>(q[12]);
+    for (int d = 0; d < Dim; ++d) {
+      r[k].x[d] = q[1 + d];
+      r[k].v[d] = q[1 + Dim + d];
+      r[k].a[d] = q[1 + 2 * Dim + d];
+    }
+    const double* t = q + 1 + 3 * Dim;
+    r[k].m = t[0];
+    r[k].rho = t[1];
+    r[k].drho = t[2];
+    r[k].h = t[3];
+    r[k].cost = t[4];
+    r[k].level = static_cast<int>(t[5]);
   }
   // Every rank holds the same list: sorted by id, grouped greedily in that
   // order, the same groups everywhere.
@@ -248,15 +269,19 @@ MergeStats adopt(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
   double hb = 0;
   for (const Rec& q : r) hb = std::max(hb, parent_h(p, q.h));
   const double side = 2.0 * std::max(hb, 1e-300);
+  using Key = std::array<std::int64_t, Dim>;
   auto key = [&](const V& x) {
-    const auto i = static_cast<std::int64_t>(std::floor((x[0] - walls.lower[0]) / side));
-    const auto j = static_cast<std::int64_t>(std::floor((x[1] - walls.lower[1]) / side));
-    return std::pair<std::int64_t, std::int64_t>(i, j);
+    Key c;
+    for (int d = 0; d < Dim; ++d)
+      c[static_cast<std::size_t>(d)] = static_cast<std::int64_t>(std::floor((x[d] - walls.lower[d]) / side));
+    return c;
   };
-  std::map<std::pair<std::int64_t, std::int64_t>, std::vector<std::size_t>> grid;
+  std::map<Key, std::vector<std::size_t>> grid;
   for (std::size_t k = 0; k < r.size(); ++k) grid[key(r[k].x)].push_back(k);
-  const auto nb = static_cast<std::int64_t>(std::ceil((walls.upper[0] - walls.lower[0]) / side));
-  const auto mb = static_cast<std::int64_t>(std::ceil((walls.upper[1] - walls.lower[1]) / side));
+  Key nbk;  // buckets per axis (the periodic wrap of a bucket index)
+  for (int d = 0; d < Dim; ++d)
+    nbk[static_cast<std::size_t>(d)] =
+        static_cast<std::int64_t>(std::ceil((walls.upper[d] - walls.lower[d]) / side));
 
   std::unordered_map<std::uint64_t, std::size_t> mine;  // owned index by id
   for (std::size_t i = 0; i < ps.n_owned; ++i) mine.emplace(ps.id[i], i);
@@ -276,24 +301,31 @@ MergeStats adopt(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
     const Rec& f = r[k];
     const double hP = parent_h(p, f.h);
     cand.clear();
-    const auto [ci, cj] = key(f.x);
-    for (std::int64_t di = -1; di <= 1; ++di)
-      for (std::int64_t dj = -1; dj <= 1; ++dj) {
-        std::int64_t i = ci + di, j = cj + dj;
-        if (walls.periodic(0)) i = (i % nb + nb) % nb;
-        if (walls.periodic(1)) j = (j % mb + mb) % mb;
-        const auto it = grid.find({i, j});
-        if (it == grid.end()) continue;
-        for (const std::size_t q : it->second) {
-          if (q == k || used[q] || r[q].h != f.h || r[q].m != f.m || r[q].level != f.level) continue;
-          const double d = min_image(r[q].x - f.x).norm();
-          if (d <= 2.0 * hP) cand.emplace_back(d, q);
-        }
+    const Key c0 = key(f.x);
+    int stencil = 1;
+    for (int d = 0; d < Dim; ++d) stencil *= 3;
+    for (int t = 0; t < stencil; ++t) {
+      Key cb = c0;
+      for (int d = 0, u = t; d < Dim; ++d, u /= 3) {
+        const auto a = static_cast<std::size_t>(d);
+        cb[a] += u % 3 - 1;
+        if (walls.periodic(d)) cb[a] = (cb[a] % nbk[a] + nbk[a]) % nbk[a];
       }
+      const auto it = grid.find(cb);
+      if (it == grid.end()) continue;
+      for (const std::size_t q : it->second) {
+        if (q == k || used[q] || r[q].h != f.h || r[q].m != f.m || r[q].level != f.level) continue;
+        const double d = min_image(r[q].x - f.x).norm();
+        if (d <= 2.0 * hP) cand.emplace_back(d, q);
+      }
+    }
     if (cand.size() < kGroup - 1) continue;
-    // The three nearest (ties by id order: q is the index in the sorted list).
+    // The 2^Dim - 1 nearest (ties by id order: q is the index in the sorted list).
     std::sort(cand.begin(), cand.end());
-    std::array<std::size_t, kGroup> g{k, cand[0].second, cand[1].second, cand[2].second};
+    std::array<std::size_t, kGroup> g;
+    g[0] = k;
+    for (int q = 1; q < kGroup; ++q)
+      g[static_cast<std::size_t>(q)] = cand[static_cast<std::size_t>(q - 1)].second;
     std::sort(g.begin(), g.end());
     const Rec& r0 = r[g[0]];
     std::array<V, kGroup> off;
@@ -318,7 +350,7 @@ MergeStats adopt(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
     const V v = mv / M;
     if (!near || meets_criterion<Dim>(p, x, v)) continue;
     for (const std::size_t q : g) used[q] = 1;
-    if (next_origin > ids::kOriginMask)
+    if (next_origin > ids::kOriginMask<Dim>)
       throw std::runtime_error("refine::adopt: no fresh original id left (2^40 used)");
     const std::uint64_t id = next_origin++;  // the same on every rank: the same list, the same order
     for (const std::size_t q : g) {
@@ -327,15 +359,16 @@ MergeStats adopt(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
     }
     const auto own0 = mine.find(r0.id);
     if (own0 == mine.end()) continue;  // another rank creates it
-    double dke = 0, dL = 0;
+    double dke = 0;
+    Angular dL{};
     for (int d = 0; d < kGroup; ++d) {
       const Rec& q = r[g[static_cast<std::size_t>(d)]];
       const V dx = off[static_cast<std::size_t>(d)] - c, dv = q.v - v;
       dke -= 0.5 * q.m * dv.squaredNorm();
-      dL -= q.m * (dx[0] * dv[1] - dx[1] * dv[0]);
+      subtract_moment<Dim>(dL, q.m, dx, dv);
     }
     stats.kinetic_change += dke;
-    stats.angular_change += dL;
+    for (std::size_t e = 0; e < 3; ++e) stats.angular_change[e] += dL[e];
     stats.changes.push_back({id, dke, dL});
     made.push_back({own0->second, id, x, v, ma / M, M, M / vol, drho / M, hP, cost / kGroup});
   }
@@ -368,7 +401,12 @@ MergeStats adopt(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
 template std::vector<double> pack_orphans<2>(const ParticleSet<2>&, const std::vector<std::uint64_t>&);
 template MergeStats adopt<2>(ParticleSet<2>&, const Params&, const Walls<2>&, const TaitEos&,
                              const std::vector<double>&, std::uint64_t&);
+template std::vector<double> pack_orphans<3>(const ParticleSet<3>&, const std::vector<std::uint64_t>&);
+template MergeStats adopt<3>(ParticleSet<3>&, const Params&, const Walls<3>&, const TaitEos&,
+                             const std::vector<double>&, std::uint64_t&);
 template std::uint64_t update_calm<2>(ParticleSet<2>&, const Params&, int);
 template MergeStats merge<2>(ParticleSet<2>&, const Params&, const Walls<2>&, const TaitEos&);
+template std::uint64_t update_calm<3>(ParticleSet<3>&, const Params&, int);
+template MergeStats merge<3>(ParticleSet<3>&, const Params&, const Walls<3>&, const TaitEos&);
 
 }  // namespace sph::refine

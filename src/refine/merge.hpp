@@ -7,8 +7,8 @@
 // criterion; the default threshold is half the split threshold), outside
 // every zone (zone criterion). calm += `every` while it is, 0 when it is not.
 //
-// Group. The four daughters d = 0..3 of one split share ids::parent(id). A
-// group merges in a wave when
+// Group. The four daughters d = 0..3 of one split (eight in 3D; everything
+// below holds for 2^Dim) share ids::parent(id). A group merges in a wave when
 //   - all four exist (none has been split further or merged elsewhere) and
 //     are in the particle set (owned or halo),
 //   - each has calm >= merge_min_steps,
@@ -42,6 +42,7 @@
 // No MPI, no I/O.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -62,12 +63,14 @@ struct MergeStats {
   std::uint64_t removed = 0;  ///< daughters removed on this rank
   std::uint64_t across = 0;   ///< of the merged groups, those with a sibling owned by another rank
   double kinetic_change = 0;  ///< sum over the created parents of -sum_d m_d |v_d - v|^2 / 2 [J]
-  double angular_change = 0;  ///< sum of the angular-momentum changes (2D: z) [kg m^2/s]
-  /// Per created parent, in creation order: its id and its two changes, for
-  /// a sum in id order over all ranks (the same on any decomposition).
+  /// Sum of the angular-momentum changes [kg m^2/s]: (x, y, z); in 2D only z.
+  std::array<double, 3> angular_change{};
+  /// Per created parent, in creation order: its id and its changes, for a
+  /// sum in id order over all ranks (the same on any decomposition).
   struct Change {
     std::uint64_t id;
-    double kinetic, angular;
+    double kinetic;
+    std::array<double, 3> angular;
   };
   std::vector<Change> changes;
   /// Ids of the owned orphans (calm >= 2 merge_min_steps; a sibling absent

@@ -23,9 +23,10 @@ int Params::dynamic_level(double h) const {
   return 0;
 }
 
-double halo_margin(const Params& p) {
+double halo_margin(const Params& p, int dim) {
   const double a = 0.5 * p.epsilon * p.d_ref0;
-  return p.pattern == Pattern::Aligned ? a : std::numbers::sqrt2 * a;
+  if (p.pattern == Pattern::Aligned) return a;
+  return (dim == 3 ? std::sqrt(3.0) : std::numbers::sqrt2) * a;
 }
 
 namespace {
@@ -45,6 +46,50 @@ double counter_uniform(std::uint64_t key, std::uint64_t counter) {
 double rotation_angle(const Params& p, std::uint64_t id) {
   if (p.pattern == Pattern::Aligned) return 0.0;
   return 0.5 * std::numbers::pi * counter_uniform(p.seed, id);
+}
+
+std::array<double, 9> rotation_3d(const Params& p, std::uint64_t id) {
+  if (p.pattern == Pattern::Aligned) return {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  // A uniform random unit quaternion from three uniforms (Shoemake 1992),
+  // keyed by (seed, id) on counters 1..3 (counter 0 is the 2D angle's).
+  const double u1 = counter_uniform(p.seed, 3 * id + 1), u2 = counter_uniform(p.seed, 3 * id + 2),
+               u3 = counter_uniform(p.seed, 3 * id + 3);
+  const double s1 = std::sqrt(1 - u1), s2 = std::sqrt(u1), t2 = 2 * std::numbers::pi * u2,
+               t3 = 2 * std::numbers::pi * u3;
+  const double x = s1 * std::sin(t2), y = s1 * std::cos(t2), z = s2 * std::sin(t3), w = s2 * std::cos(t3);
+  return {1 - 2 * (y * y + z * z), 2 * (x * y - z * w),     2 * (x * z + y * w),
+          2 * (x * y + z * w),     1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+          2 * (x * z - y * w),     2 * (y * z + x * w),     1 - 2 * (x * x + y * y)};
+}
+
+template <int Dim>
+std::array<Vec<Dim>, (1 << Dim)> daughter_offsets(const Params& p, std::uint64_t id, int level) {
+  using V = Vec<Dim>;
+  constexpr int kD = 1 << Dim;
+  const double a = 0.5 * p.epsilon * p.d_ref(level);
+  std::array<V, kD> off;
+  if constexpr (Dim == 2) {
+    const double t = rotation_angle(p, id);
+    const double c = p.pattern == Pattern::Aligned ? 1.0 : std::cos(t);
+    const double s = p.pattern == Pattern::Aligned ? 0.0 : std::sin(t);
+    const V u(a * c, a * s), w(-a * s, a * c);
+    const V o0 = u + w, o1 = w - u;
+    off = {o0, o1, V(-o0), V(-o1)};
+  } else {
+    // Corner k of the cube: +a on axis d where bit d of k is set, else -a;
+    // corner 7 - k is corner k mirrored: computed as its exact negation, so
+    // the offsets sum to 0 in floating point too.
+    const auto R = rotation_3d(p, id);
+    for (int k = 0; k < kD / 2; ++k) {
+      V c;
+      for (int d = 0; d < Dim; ++d) c[d] = (k >> d) & 1 ? a : -a;
+      V o;
+      for (int r = 0; r < Dim; ++r) o[r] = R[3 * r] * c[0] + R[3 * r + 1] * c[1] + R[3 * r + 2] * c[2];
+      off[static_cast<std::size_t>(k)] = o;
+      off[static_cast<std::size_t>(kD - 1 - k)] = -o;
+    }
+  }
+  return off;
 }
 
 template <int Dim>
@@ -76,10 +121,9 @@ std::vector<std::uint32_t> select_candidates(const ParticleSet<Dim>& ps, const P
 template <int Dim>
 SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::vector<std::uint32_t>& parents,
                  const Params& p, const Walls<Dim>& walls, const TaitEos& eos) {
-  static_assert(Dim == 2, "refine::split: the four-daughter square pattern is 2D only");
   using V = Vec<Dim>;
   using Kernel = CubicSpline<Dim>;
-  constexpr int kDaughters = 4;
+  constexpr int kDaughters = 1 << Dim;  // the square's (2D) or the cube's (3D) corners
 
   if (cells.size() != ps.size())
     throw std::logic_error("refine::split: the cell list has " + std::to_string(cells.size()) +
@@ -116,13 +160,7 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
   accepted.reserve(parents.size());
   for (const std::uint32_t n : parents) {
     const int lev = ps.level[n];
-    const double a = 0.5 * p.epsilon * p.d_ref(lev);
-    const double t = rotation_angle(p, ps.id[n]);
-    const double c = p.pattern == Pattern::Aligned ? 1.0 : std::cos(t);
-    const double s = p.pattern == Pattern::Aligned ? 0.0 : std::sin(t);
-    const V u(a * c, a * s), w(-a * s, a * c);
-    const V o0 = u + w, o1 = w - u;
-    const std::array<V, kDaughters> off{o0, o1, V(-o0), V(-o1)};
+    const std::array<V, kDaughters> off = daughter_offsets<Dim>(p, ps.id[n], lev);
     std::array<V, kDaughters> xd;
     for (int k = 0; k < kDaughters; ++k)
       xd[static_cast<std::size_t>(k)] = ps.x[n] + off[static_cast<std::size_t>(k)];
@@ -169,10 +207,10 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
     for (unsigned d = 0; d < kDaughters; ++d) {
       const Daughter& D = dau[kDaughters * k + d];
       const std::size_t i = ps.append_copy(n);  // every field as the parent's, then:
-      ps.id[i] = ids::daughter(ps.id[n], d);
+      ps.id[i] = ids::daughter<Dim>(ps.id[n], d);
       ps.x[i] = D.x;
-      wrap_periodic(ps.x[i], walls);  // after the density was interpolated unwrapped
-      ps.m[i] = 0.25 * ps.m[n];
+      wrap_periodic(ps.x[i], walls);   // after the density was interpolated unwrapped
+      ps.m[i] = ps.m[n] / kDaughters;  // exact: a power of two
       ps.h[i] = p.alpha * ps.h[n];
       ps.level[i] = static_cast<std::uint8_t>(ps.level[n] + 1);
       ps.rho[i] = D.rho;
@@ -192,7 +230,13 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
   return stats;
 }
 
+template std::array<Vec<2>, 4> daughter_offsets<2>(const Params&, std::uint64_t, int);
+template std::array<Vec<3>, 8> daughter_offsets<3>(const Params&, std::uint64_t, int);
 template bool meets_criterion<2>(const Params&, const Vec<2>&, const Vec<2>&);
+template bool meets_criterion<3>(const Params&, const Vec<3>&, const Vec<3>&);
+template std::vector<std::uint32_t> select_candidates<3>(const ParticleSet<3>&, const Params&);
+template SplitStats split<3>(ParticleSet<3>&, const CellList<3>&, const std::vector<std::uint32_t>&,
+                             const Params&, const Walls<3>&, const TaitEos&);
 template std::vector<std::uint32_t> select_candidates<2>(const ParticleSet<2>&, const Params&);
 template SplitStats split<2>(ParticleSet<2>&, const CellList<2>&, const std::vector<std::uint32_t>&,
                              const Params&, const Walls<2>&, const TaitEos&);

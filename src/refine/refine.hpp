@@ -1,5 +1,8 @@
 // Dynamic particle refinement: selection of candidates and the split of a
-// parent into four daughters (Reyes López & Roose; METHOD.md, "Refinement").
+// parent into four daughters (Reyes López & Roose; METHOD.md, "Refinement");
+// in 3D eight, at the corners of a cube of side eps d_ref(k) (aligned, or
+// rotated by a uniform random rotation keyed by (seed, parent id): see
+// daughter_offsets), m/8, the same fields otherwise.
 //
 // Split of parent n (level k, d_ref(k) = d_ref0 / 2^k, d_ref0 = resolution.dx):
 //   positions  x_d = x_n + o_d, d = 0..3, the corners of a square of side
@@ -72,6 +75,7 @@
 // No MPI, no I/O.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -127,12 +131,25 @@ struct Params {
 // Params from the case: refine::make_params in src/case_params.hpp.
 
 /// Largest per-axis distance of a daughter from its parent (level 0) [m]:
-/// eps d_ref0 / 2 for the aligned pattern, sqrt(2) times that when rotated.
-double halo_margin(const Params& p);
+/// eps d_ref0 / 2 for the aligned pattern, sqrt(dim) times that when rotated.
+double halo_margin(const Params& p, int dim = 2);
 
 /// Rotation angle of the daughters of parent `id` [rad], in [0, pi/2); 0 for
 /// the aligned pattern. A pure function of (seed, id).
 double rotation_angle(const Params& p, std::uint64_t id);
+
+/// Rotation of the daughters' cube of parent `id` (3D), row-major 3x3: the
+/// identity for the aligned pattern, else a uniform random rotation (a unit
+/// quaternion from three counter-based uniforms keyed by (seed, id)).
+std::array<double, 9> rotation_3d(const Params& p, std::uint64_t id);
+
+/// Offsets of the 2^Dim daughters of parent `id` at `level` from it: the
+/// corners of a square (2D, see the file comment) or a cube (3D: corner k
+/// has +a on axis d where bit d of k is set, -a elsewhere, a = eps
+/// d_ref(level) / 2, rotated by rotation_3d; corner 2^Dim - 1 - k is the
+/// exact negation of corner k). They sum to 0 in floating point.
+template <int Dim>
+std::array<Vec<Dim>, (1 << Dim)> daughter_offsets(const Params& p, std::uint64_t id, int level);
 
 /// Uniform double in [0, 1) from (key, counter): SplitMix64 finaliser applied
 /// twice (counter-based; Steele, Lea & Flood 2014), 53 random bits.
@@ -163,7 +180,8 @@ struct SplitStats {
 /// On return: parents removed (the order of the other owned particles kept),
 /// daughters appended as owned particles (by parent, then d = 0..3), halo
 /// and ghost entries dropped.
-/// Only Dim = 2 (four daughters; ids encode 2 bits per level).
+/// Dim = 2: four daughters (ids with 2 bits per level); Dim = 3: eight at
+/// the corners of a cube (3 bits per level), m/8.
 template <int Dim>
 SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::vector<std::uint32_t>& parents,
                  const Params& p, const Walls<Dim>& walls, const TaitEos& eos);
