@@ -114,9 +114,7 @@ void add_wall_ghosts(ParticleSet<Dim>& ps, const Walls<Dim>& walls, double range
     std::size_t k = n + first[j];
     for (unsigned mask = 1; mask < (1u << Dim); ++mask) {
       if ((mask & axes) != mask) continue;
-      unsigned code = 0;
-      for (int d = 0; d < Dim; ++d)
-        if (mask & (1u << d)) code |= 1u << (2 * d + side[d]);
+      const unsigned code = ids::ghost_code<Dim>(mask, side);
       V xg = ps.x[j];
       V vg = ps.v[j];
       V vv = ps.v[j];

@@ -268,6 +268,25 @@ inline std::uint64_t daughter(std::uint64_t parent, unsigned k) {
 inline std::uint64_t ghost(std::uint64_t id, unsigned code) {
   return (id & kRealMask) | (std::uint64_t{code} << kGhostShift);
 }
+/// The wall-ghost code of a mirror image: `mask` bit d set for each mirrored
+/// axis, side[d] (0 lower, 1 upper) its wall. 2D: bit 2 d + side[d] (4 bits,
+/// the codes every 2D run has used). 3D: sum over the mirrored axes of
+/// (side[d] + 1) 3^d, at most 26, so the six walls of a box and all their
+/// edge and corner images fit the 5 bits above kGhostShift (a bit per wall
+/// would need 6).
+template <int Dim, class Sides>
+inline unsigned ghost_code(unsigned mask, const Sides& side) {
+  unsigned code = 0;
+  if constexpr (Dim == 2) {
+    for (int d = 0; d < Dim; ++d)
+      if (mask & (1u << d)) code |= 1u << (2 * d + side[static_cast<std::size_t>(d)]);
+  } else {
+    unsigned place = 1;
+    for (int d = 0; d < Dim; ++d, place *= 3)
+      if (mask & (1u << d)) code += static_cast<unsigned>(side[static_cast<std::size_t>(d)] + 1) * place;
+  }
+  return code;
+}
 }  // namespace ids
 
 }  // namespace sph

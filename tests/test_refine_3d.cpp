@@ -312,3 +312,34 @@ TEST(Refine3D, MergeReportsEnergyAndAngularMomentumAndAdoptsOrphans) {
   EXPECT_EQ(ps.n_owned, n_before - 7 * ad.merged);
   EXPECT_EQ(next, (1u << 20) + ad.merged);
 }
+
+TEST(Refine3D, WallGhostIdsOfABoxAreDistinct) {
+  // A particle in a corner of a box with six walls has three single, three
+  // edge and one corner image: seven distinct codes, each in the 5 bits above
+  // kGhostShift (a bit per wall would need 6). Over four corners (all low,
+  // all high, and two mixed) the images are of 20 kinds, 20 distinct codes.
+  sph::Walls<3> w;
+  w.lower = V(0, 0, 0);
+  w.upper = V(1, 1, 1);
+  for (int d = 0; d < 3; ++d) w.type[d] = {sph::BoundaryType::NoSlip, sph::BoundaryType::FreeSlip};
+  std::set<std::uint64_t> codes;
+  for (const V& x : {V(0.01, 0.01, 0.01), V(0.99, 0.99, 0.99), V(0.01, 0.99, 0.01), V(0.99, 0.01, 0.99)}) {
+    PS ps = fluid(6);
+    ps.resize(1);
+    ps.n_owned = 1;
+    ps.x[0] = x;
+    ps.id[0] = ids::daughter<3>(ids::daughter<3>(12345, 7), 7);  // a level-2 daughter: high path bits
+    sph::add_wall_ghosts(ps, w, 0.05, eos(), V(0, 0, -9.81));
+    ASSERT_EQ(ps.n_ghost(), 7u);
+    std::set<std::uint64_t> mine;
+    for (std::size_t k = 1; k < ps.size(); ++k) {
+      EXPECT_EQ(ps.id[k] & ids::kRealMask, ps.id[0]);
+      const std::uint64_t code = ps.id[k] >> ids::kGhostShift;
+      EXPECT_GT(code, 0u);
+      EXPECT_LT(code, 32u);
+      EXPECT_TRUE(mine.insert(code).second) << "code " << code << " twice";
+      codes.insert(code);
+    }
+  }
+  EXPECT_EQ(codes.size(), 20u);
+}
