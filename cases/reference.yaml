@@ -229,6 +229,9 @@ refinement:
     # refinement.velocity_threshold with the velocity criterion.
     # velocity_threshold: 5.0
     min_steps: 100          # integer steps, default 100, 1 .. 60000.
+    # integer steps, default 10, >= 1. Steps between merge waves (each costs a
+    # halo exchange); merges happen at the refinement waves that fall on them.
+    every: 10
   # list of boxes, default empty. Regions of the zone criterion (closed boxes),
   # each with lower and upper (list[D] m, both required). Unused by velocity.
   zones:
