@@ -1039,7 +1039,7 @@ void Runner::write_summary(double wall) {
   j << "  \"phase_seconds\": {\"neighbour_search\": " << ph[0] << ", \"pair_loops\": " << ph[1]
     << ", \"integration\": " << ph[2] << ", \"halo_and_ghosts\": " << ph[3] << ", \"migration\": " << ph[4]
     << ", \"rebalance\": " << ph[5] << ", \"refine\": " << ph[6] << ", \"output\": " << ph[7]
-    << ", \"probes\": " << ph[8] << "},\n";
+    << ", \"probes\": " << ph[8] << ", \"merge\": " << decomp_merge_max << "},\n";
   j << "  \"versions\": {\"splitsph\": \"" << version() << "\", \"hdf5\": \"" << H5_VERS_MAJOR << "."
     << H5_VERS_MINOR << "." << H5_VERS_RELEASE << "\", \"mpi\": \"" << MPI_VERSION << "." << MPI_SUBVERSION
     << "\", \"eigen\": \"" << EIGEN_WORLD_VERSION << "." << EIGEN_MAJOR_VERSION << "." << EIGEN_MINOR_VERSION
