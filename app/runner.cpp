@@ -520,7 +520,7 @@ void Runner::merge_wave() {
     // A merge wave costs a halo exchange: every merge.every steps only.
     if (step_ % refine_.merge_every != 0) return;
     if (decomp_->sum(ready) == 0) return;
-    gather_neighbours(range_, kMerge, nullptr, nullptr);  // in merge time
+    decomp_->exchange_halo(ps_, range_, kMerge);  // the siblings beside this rank: no ghosts, no cell list
     auto st = refine::merge<Dim>(ps_, refine_, walls_, eos_);
     const std::uint64_t waves_per_adoption =
         std::max<std::uint64_t>(1, refine_.merge_min_steps / refine_.merge_every);
