@@ -27,6 +27,122 @@ void subtract_moment(Angular& L, double m, const Vec<Dim>& dx, const Vec<Dim>& d
     L[2] -= m * (dx[0] * dv[1] - dx[1] * dv[0]);
   }
 }
+
+/// o with the minimum image on the periodic axes of w (a group is much
+/// smaller than the period).
+template <int Dim>
+Vec<Dim> min_image(Vec<Dim> o, const Walls<Dim>& w) {
+  for (int d = 0; d < Dim; ++d)
+    if (w.periodic(d)) {
+      const double L = w.upper[d] - w.lower[d];
+      if (o[d] > 0.5 * L) o[d] -= L;
+      if (o[d] < -0.5 * L) o[d] += L;
+    }
+  return o;
+}
+
+/// One member of a group to merge (a sibling, or an orphan's record).
+template <int Dim>
+struct Member {
+  Vec<Dim> x, v, a;
+  double m, rho, drho, cost;
+};
+
+/// The merged particle of a group, the test that every member lies within
+/// hP of the centre of mass, and what the merge changes (file comment of
+/// merge.hpp). Sums over the members in their order; positions relative to
+/// member 0 (minimum image), the centre wrapped back.
+template <int Dim>
+struct Merged {
+  Vec<Dim> x, v, a;
+  double m, rho, drho, cost;
+  bool near;
+  double dke;  ///< -sum m |v_d - v|^2 / 2
+  Angular dL;  ///< -sum m (x_d - x) x (v_d - v)
+};
+
+template <int Dim, std::size_t N>
+Merged<Dim> combine(const std::array<Member<Dim>, N>& g, double hP, const Walls<Dim>& walls) {
+  using V = Vec<Dim>;
+  std::array<V, N> off;
+  double M = 0, vol = 0, drho = 0, cost = 0;
+  V mx = V::Zero(), mv = V::Zero(), ma = V::Zero();
+  for (std::size_t d = 0; d < N; ++d) {
+    const Member<Dim>& q = g[d];
+    off[d] = min_image<Dim>(q.x - g[0].x, walls);
+    M += q.m;
+    vol += q.m / q.rho;
+    mx += q.m * off[d];
+    mv += q.m * q.v;
+    ma += q.m * q.a;
+    drho += q.m * q.drho;
+    cost += q.cost;
+  }
+  const V c = mx / M;  // centre of mass, relative to member 0
+  Merged<Dim> r{};
+  r.near = true;
+  for (std::size_t d = 0; d < N && r.near; ++d) r.near = (off[d] - c).norm() <= hP;
+  r.x = g[0].x + c;
+  wrap_periodic(r.x, walls);
+  r.v = mv / M;
+  r.a = ma / M;
+  r.m = M;
+  r.rho = M / vol;
+  r.drho = drho / M;
+  r.cost = cost / static_cast<double>(N);
+  r.dke = 0;
+  for (std::size_t d = 0; d < N; ++d) {
+    const V dx = off[d] - c, dv = g[d].v - r.v;
+    r.dke -= 0.5 * g[d].m * dv.squaredNorm();
+    subtract_moment<Dim>(r.dL, g[d].m, dx, dv);
+  }
+  return r;
+}
+
+/// A merged particle to append: every field as the owned member `first`'s,
+/// then the merged ones.
+template <int Dim>
+struct Made {
+  std::size_t first;
+  std::uint64_t id;
+  double h;
+  Merged<Dim> q;
+};
+
+/// Appends the merged particles (level - 1, calm 0), removes the members
+/// flagged in `remove` (owned indices), and fills the counts of `stats`.
+/// Precondition: no halo or ghost entries in ps.
+template <int Dim>
+void apply(ParticleSet<Dim>& ps, const std::vector<Made<Dim>>& made, std::vector<char>& remove,
+           const TaitEos& eos, MergeStats& stats) {
+  for (const Made<Dim>& mk : made) {
+    const Merged<Dim>& q = mk.q;
+    const std::size_t i = ps.append_copy(mk.first);
+    ps.id[i] = mk.id;
+    ps.x[i] = q.x;
+    ps.v[i] = q.v;
+    ps.a[i] = q.a;
+    ps.m[i] = q.m;
+    ps.rho[i] = q.rho;
+    ps.p[i] = eos.pressure(q.rho);
+    ps.drho[i] = q.drho;
+    ps.h[i] = mk.h;
+    ps.level[i] = static_cast<std::uint8_t>(ps.level[i] - 1);
+    ps.vh[i] = q.v;
+    ps.rhoh[i] = q.rho;
+    ps.vvisc[i] = q.v;
+    ps.cost[i] = q.cost;
+    ps.calm[i] = 0;
+    stats.kinetic_change += q.dke;
+    for (std::size_t e = 0; e < 3; ++e) stats.angular_change[e] += q.dL[e];
+    stats.changes.push_back({mk.id, q.dke, q.dL});
+  }
+  remove.resize(ps.size(), 0);
+  stats.merged = made.size();
+  stats.removed = static_cast<std::uint64_t>(std::count(remove.begin(), remove.end(), 1));
+  ps.n_owned = ps.size();
+  ps.remove_owned(remove);
+}
 }  // namespace
 
 template <int Dim>
@@ -56,7 +172,6 @@ double parent_h(const Params& p, double h_d) {
 
 template <int Dim>
 MergeStats merge(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls, const TaitEos& eos) {
-  using V = Vec<Dim>;
   constexpr int kSiblings = 1 << Dim;
   constexpr std::int64_t kNone = -1;
   MergeStats stats;
@@ -83,14 +198,8 @@ MergeStats merge(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
       slot = static_cast<std::int64_t>(k);
   }
 
-  struct Parent {
-    std::uint64_t id;
-    std::size_t first;  ///< owned index of sibling 0 (every field copied from it, then set)
-    V x, v, a;
-    double m, rho, drho, h, cost;
-  };
   enum class Verdict { Merge, Wait, Orphan };
-  std::vector<Parent> made;
+  std::vector<Made<Dim>> made;
   std::vector<char> remove(ps.n_owned, 0);
   std::unordered_map<std::uint64_t, Verdict> decided;
   const std::uint64_t orphan_steps = 2 * p.merge_min_steps;
@@ -107,61 +216,27 @@ MergeStats merge(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
       const auto& s = groups.at(P);
       if (std::none_of(s.begin(), s.end(), [](auto q) { return q == kNone; })) {
         const auto k0 = static_cast<std::size_t>(s[0]);
-        // Offsets from sibling 0 (minimum image on periodic axes).
-        std::array<V, kSiblings> off;
-        double M = 0, vol = 0, cost = 0, drho = 0;
-        V mx = V::Zero(), mv = V::Zero(), ma = V::Zero();
+        std::array<Member<Dim>, kSiblings> g;
         bool same = true, calm = true;
-        for (int d = 0; d < kSiblings; ++d) {
-          const auto k = static_cast<std::size_t>(s[static_cast<std::size_t>(d)]);
-          V o = ps.x[k] - ps.x[k0];
-          for (int a = 0; a < Dim; ++a)
-            if (walls.periodic(a)) {
-              const double L = walls.upper[a] - walls.lower[a];
-              if (o[a] > 0.5 * L) o[a] -= L;
-              if (o[a] < -0.5 * L) o[a] += L;
-            }
-          off[static_cast<std::size_t>(d)] = o;
+        for (std::size_t d = 0; d < kSiblings; ++d) {
+          const auto k = static_cast<std::size_t>(s[d]);
+          g[d] = {ps.x[k], ps.v[k], ps.a[k], ps.m[k], ps.rho[k], ps.drho[k], ps.cost[k]};
           same = same && ps.h[k] == ps.h[k0] && ps.level[k] == ps.level[k0];
           calm = calm && ps.calm[k] >= p.merge_min_steps;
-          M += ps.m[k];
-          vol += ps.m[k] / ps.rho[k];
-          mx += ps.m[k] * o;
-          mv += ps.m[k] * ps.v[k];
-          ma += ps.m[k] * ps.a[k];
-          drho += ps.m[k] * ps.drho[k];
-          cost += ps.cost[k];
         }
-        const V c = mx / M;  // centre of mass, relative to sibling 0
         const double hP = parent_h(p, ps.h[k0]);
-        bool near = same;
-        for (int d = 0; d < kSiblings && near; ++d)
-          near = (off[static_cast<std::size_t>(d)] - c).norm() <= hP;
-        V x = ps.x[k0] + c;
-        wrap_periodic(x, walls);
-        const V v = mv / M;
-        if (!near)
+        const Merged<Dim> q = combine<Dim>(g, hP, walls);
+        if (!(same && q.near))
           verdict = Verdict::Orphan;
-        else if (!calm || meets_criterion<Dim>(p, x, v))
+        else if (!calm || meets_criterion<Dim>(p, q.x, q.v))
           verdict = Verdict::Wait;
         else
           verdict = Verdict::Merge;
         if (verdict == Verdict::Merge && k0 < ps.n_owned) {
-          double dke = 0;
-          Angular dL{};
-          for (int d = 0; d < kSiblings; ++d) {
-            const auto k = static_cast<std::size_t>(s[static_cast<std::size_t>(d)]);
-            const V dx = off[static_cast<std::size_t>(d)] - c, dv = ps.v[k] - v;
-            dke -= 0.5 * ps.m[k] * dv.squaredNorm();
-            subtract_moment<Dim>(dL, ps.m[k], dx, dv);
-          }
-          stats.kinetic_change += dke;
-          for (std::size_t e = 0; e < 3; ++e) stats.angular_change[e] += dL[e];
-          stats.changes.push_back({P, dke, dL});
           if (std::any_of(s.begin(), s.end(),
                           [&](auto k) { return static_cast<std::size_t>(k) >= ps.n_owned; }))
             ++stats.across;
-          made.push_back(Parent{P, k0, x, v, ma / M, M, M / vol, drho / M, hP, cost / kSiblings});
+          made.push_back({k0, P, hP, q});
         }
       }
       known = decided.emplace(P, verdict).first;
@@ -171,29 +246,7 @@ MergeStats merge(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
   }
 
   ps.drop_copies();
-  for (const Parent& q : made) {
-    const std::size_t i = ps.append_copy(q.first);  // every field as sibling 0's, then:
-    ps.id[i] = q.id;
-    ps.x[i] = q.x;
-    ps.v[i] = q.v;
-    ps.a[i] = q.a;
-    ps.m[i] = q.m;
-    ps.rho[i] = q.rho;
-    ps.p[i] = eos.pressure(q.rho);
-    ps.drho[i] = q.drho;
-    ps.h[i] = q.h;
-    ps.level[i] = static_cast<std::uint8_t>(ps.level[i] - 1);
-    ps.vh[i] = q.v;
-    ps.rhoh[i] = q.rho;
-    ps.vvisc[i] = q.v;
-    ps.cost[i] = q.cost;
-    ps.calm[i] = 0;
-  }
-  remove.resize(ps.size(), 0);
-  stats.merged = made.size();
-  stats.removed = static_cast<std::uint64_t>(std::count(remove.begin(), remove.end(), 1));
-  ps.n_owned = ps.size();
-  ps.remove_owned(remove);
+  apply<Dim>(ps, made, remove, eos, stats);
   return stats;
 }
 
@@ -255,15 +308,6 @@ MergeStats adopt(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
   // Every rank holds the same list: sorted by id, grouped greedily in that
   // order, the same groups everywhere.
   std::sort(r.begin(), r.end(), [](const Rec& a, const Rec& b) { return a.id < b.id; });
-  auto min_image = [&](V o) {
-    for (int d = 0; d < Dim; ++d)
-      if (walls.periodic(d)) {
-        const double L = walls.upper[d] - walls.lower[d];
-        if (o[d] > 0.5 * L) o[d] -= L;
-        if (o[d] < -0.5 * L) o[d] += L;
-      }
-    return o;
-  };
   // Buckets of side 2 h_max (the largest h among the records): a partner
   // lies within 2 h_P <= 2 h_max of the first member.
   double hb = 0;
@@ -288,13 +332,7 @@ MergeStats adopt(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
 
   MergeStats stats;
   std::vector<char> used(r.size(), 0), remove(ps.n_owned, 0);
-  struct Made {
-    std::size_t first;
-    std::uint64_t id;
-    V x, v, a;
-    double m, rho, drho, h, cost;
-  };
-  std::vector<Made> made;
+  std::vector<Made<Dim>> made;
   std::vector<std::pair<double, std::size_t>> cand;
   for (std::size_t k = 0; k < r.size(); ++k) {
     if (used[k]) continue;
@@ -315,7 +353,7 @@ MergeStats adopt(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
       if (it == grid.end()) continue;
       for (const std::size_t q : it->second) {
         if (q == k || used[q] || r[q].h != f.h || r[q].m != f.m || r[q].level != f.level) continue;
-        const double d = min_image(r[q].x - f.x).norm();
+        const double d = min_image<Dim>(r[q].x - f.x, walls).norm();
         if (d <= 2.0 * hP) cand.emplace_back(d, q);
       }
     }
@@ -328,27 +366,13 @@ MergeStats adopt(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
       g[static_cast<std::size_t>(q)] = cand[static_cast<std::size_t>(q - 1)].second;
     std::sort(g.begin(), g.end());
     const Rec& r0 = r[g[0]];
-    std::array<V, kGroup> off;
-    double M = 0, vol = 0, drho = 0, cost = 0;
-    V mx = V::Zero(), mv = V::Zero(), ma = V::Zero();
-    for (int d = 0; d < kGroup; ++d) {
-      const Rec& q = r[g[static_cast<std::size_t>(d)]];
-      off[static_cast<std::size_t>(d)] = min_image(q.x - r0.x);
-      M += q.m;
-      vol += q.m / q.rho;
-      mx += q.m * off[static_cast<std::size_t>(d)];
-      mv += q.m * q.v;
-      ma += q.m * q.a;
-      drho += q.m * q.drho;
-      cost += q.cost;
+    std::array<Member<Dim>, kGroup> mem;
+    for (std::size_t d = 0; d < kGroup; ++d) {
+      const Rec& q = r[g[d]];
+      mem[d] = {q.x, q.v, q.a, q.m, q.rho, q.drho, q.cost};
     }
-    const V c = mx / M;
-    bool near = true;
-    for (int d = 0; d < kGroup && near; ++d) near = (off[static_cast<std::size_t>(d)] - c).norm() <= hP;
-    V x = r0.x + c;
-    wrap_periodic(x, walls);
-    const V v = mv / M;
-    if (!near || meets_criterion<Dim>(p, x, v)) continue;
+    const Merged<Dim> merged = combine<Dim>(mem, hP, walls);
+    if (!merged.near || meets_criterion<Dim>(p, merged.x, merged.v)) continue;
     for (const std::size_t q : g) used[q] = 1;
     if (next_origin > ids::kOriginMask<Dim>)
       throw std::runtime_error("refine::adopt: no fresh original id left (2^40 used)");
@@ -359,42 +383,9 @@ MergeStats adopt(ParticleSet<Dim>& ps, const Params& p, const Walls<Dim>& walls,
     }
     const auto own0 = mine.find(r0.id);
     if (own0 == mine.end()) continue;  // another rank creates it
-    double dke = 0;
-    Angular dL{};
-    for (int d = 0; d < kGroup; ++d) {
-      const Rec& q = r[g[static_cast<std::size_t>(d)]];
-      const V dx = off[static_cast<std::size_t>(d)] - c, dv = q.v - v;
-      dke -= 0.5 * q.m * dv.squaredNorm();
-      subtract_moment<Dim>(dL, q.m, dx, dv);
-    }
-    stats.kinetic_change += dke;
-    for (std::size_t e = 0; e < 3; ++e) stats.angular_change[e] += dL[e];
-    stats.changes.push_back({id, dke, dL});
-    made.push_back({own0->second, id, x, v, ma / M, M, M / vol, drho / M, hP, cost / kGroup});
+    made.push_back({own0->second, id, hP, merged});
   }
-  for (const Made& q : made) {
-    const std::size_t i = ps.append_copy(q.first);
-    ps.id[i] = q.id;
-    ps.x[i] = q.x;
-    ps.v[i] = q.v;
-    ps.a[i] = q.a;
-    ps.m[i] = q.m;
-    ps.rho[i] = q.rho;
-    ps.p[i] = eos.pressure(q.rho);
-    ps.drho[i] = q.drho;
-    ps.h[i] = q.h;
-    ps.level[i] = static_cast<std::uint8_t>(ps.level[i] - 1);
-    ps.vh[i] = q.v;
-    ps.rhoh[i] = q.rho;
-    ps.vvisc[i] = q.v;
-    ps.cost[i] = q.cost;
-    ps.calm[i] = 0;
-  }
-  remove.resize(ps.size(), 0);
-  stats.merged = made.size();
-  stats.removed = static_cast<std::uint64_t>(std::count(remove.begin(), remove.end(), 1));
-  ps.n_owned = ps.size();
-  ps.remove_owned(remove);
+  apply<Dim>(ps, made, remove, eos, stats);
   return stats;
 }
 
