@@ -61,6 +61,41 @@ splitsph_test(test_probes SOURCES test_probes.cpp LIBS sph_core)
 splitsph_test(test_probes_tank SOURCES test_probes_tank.cpp mpi_main.cpp LIBS sph_app RANKS 1 2 LABELS slow)
 splitsph_test(test_physics SOURCES test_physics.cpp mpi_main.cpp LIBS sph_app RANKS 1 2 LABELS slow)
 
+# invariance_series(PREFIX ARGS_VAR EXTRA_LABELS RUN...): for each RUN (npN:
+# N ranks; threads2: one rank, 2 threads) the test PREFIX_run_RUN writing
+# PREFIX/RUN (fixture PREFIX_RUN), and for each RUN but np1 the test
+# PREFIX_identical_np1_RUN: its final snapshot equals np1's, bit for bit
+# (tools/compare_snapshots.py). EXTRA_LABELS: "" or ";slow".
+function(invariance_series prefix args_var extra_labels)
+  set(args ${${args_var}})
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/${prefix})
+  foreach(run ${ARGN})
+    if(run STREQUAL "threads2")
+      add_test(NAME ${prefix}_run_${run} COMMAND $<TARGET_FILE:splitsph> ${args} --threads 2 --out ${dir}/${run})
+      set(procs 2)
+      set(labels "system${extra_labels}")
+    else()
+      string(REGEX REPLACE "^np" "" np "${run}")
+      add_test(NAME ${prefix}_run_${run}
+               COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe $<TARGET_FILE:splitsph>
+                       ${args} --out ${dir}/${run})
+      set(procs ${np})
+      set(labels "mpi;system${extra_labels}")
+    endif()
+    set_tests_properties(${prefix}_run_${run} PROPERTIES PROCESSORS ${procs} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                         FIXTURES_SETUP ${prefix}_${run} LABELS "${labels}")
+  endforeach()
+  foreach(run ${ARGN})
+    if(NOT run STREQUAL "np1")
+      add_test(NAME ${prefix}_identical_np1_${run}
+               COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
+                       ${dir}/np1/snapshots/snapshot_000001.h5 ${dir}/${run}/snapshots/snapshot_000001.h5)
+      set_tests_properties(${prefix}_identical_np1_${run} PROPERTIES
+                           FIXTURES_REQUIRED "${prefix}_np1;${prefix}_${run}" LABELS "system${extra_labels}")
+    endif()
+  endforeach()
+endfunction()
+
 # Same answer on any number of ranks and threads: the dam break with dynamic
 # refinement (about 200 splits and 20-30 rebalances in 2500 steps) run on 1,
 # 2, 3 and 4 ranks (and on 2 threads) must end in the same particle state, to
@@ -73,25 +108,8 @@ set(SPLITSPH_RANKS_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --se
     --set time.max_steps=2500 --set output.snapshot_every=100 --set output.diagnostics_every=50
     --set output.probes.every=5
     --set "output.probes.points=[{name: wall, position: [0, 5]}, {name: floor, position: [12.5, 0]}, {name: col, position: [10, 10]}, {name: front, position: [40, 0.5]}, {name: mid, position: [20, 5]}]")
-foreach(np 1 2 3 4)
-  add_test(NAME ranks_run_np${np}
-           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe $<TARGET_FILE:splitsph>
-                   ${SPLITSPH_RANKS_ARGS} --out ${CMAKE_CURRENT_BINARY_DIR}/ranks/np${np})
-  set_tests_properties(ranks_run_np${np} PROPERTIES PROCESSORS ${np} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                       FIXTURES_SETUP ranks_np${np} LABELS "mpi;system")
-endforeach()
-add_test(NAME ranks_run_threads2
-         COMMAND $<TARGET_FILE:splitsph> ${SPLITSPH_RANKS_ARGS} --threads 2
-                 --out ${CMAKE_CURRENT_BINARY_DIR}/ranks/threads2)
-set_tests_properties(ranks_run_threads2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                     FIXTURES_SETUP ranks_threads2 LABELS system)
+invariance_series(ranks SPLITSPH_RANKS_ARGS "" np1 np2 np3 np4 threads2)
 foreach(other np2 np3 np4 threads2)
-  add_test(NAME ranks_identical_np1_${other}
-           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
-                   ${CMAKE_CURRENT_BINARY_DIR}/ranks/np1/snapshots/snapshot_000001.h5
-                   ${CMAKE_CURRENT_BINARY_DIR}/ranks/${other}/snapshots/snapshot_000001.h5)
-  set_tests_properties(ranks_identical_np1_${other} PROPERTIES FIXTURES_REQUIRED "ranks_np1;ranks_${other}"
-                       LABELS system)
   add_test(NAME ranks_identical_points_np1_${other}
            COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_CURRENT_BINARY_DIR}/ranks/np1/probes/points.csv
                    ${CMAKE_CURRENT_BINARY_DIR}/ranks/${other}/probes/points.csv)
@@ -175,26 +193,7 @@ set(SPLITSPH_DIFF_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set
     --set density_diffusion.model=antuono --set particle_shifting.enabled=true --set time.max_steps=800
     --set output.snapshot_every=100
     --set output.diagnostics_every=50)
-foreach(np 1 2 3)
-  add_test(NAME diffusion_run_np${np}
-           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe $<TARGET_FILE:splitsph>
-                   ${SPLITSPH_DIFF_ARGS} --out ${CMAKE_CURRENT_BINARY_DIR}/diffusion/np${np})
-  set_tests_properties(diffusion_run_np${np} PROPERTIES PROCESSORS ${np} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                       FIXTURES_SETUP diffusion_np${np} LABELS "mpi;system")
-endforeach()
-add_test(NAME diffusion_run_threads2
-         COMMAND $<TARGET_FILE:splitsph> ${SPLITSPH_DIFF_ARGS} --threads 2
-                 --out ${CMAKE_CURRENT_BINARY_DIR}/diffusion/threads2)
-set_tests_properties(diffusion_run_threads2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                     FIXTURES_SETUP diffusion_threads2 LABELS system)
-foreach(other np2 np3 threads2)
-  add_test(NAME diffusion_identical_np1_${other}
-           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
-                   ${CMAKE_CURRENT_BINARY_DIR}/diffusion/np1/snapshots/snapshot_000001.h5
-                   ${CMAKE_CURRENT_BINARY_DIR}/diffusion/${other}/snapshots/snapshot_000001.h5)
-  set_tests_properties(diffusion_identical_np1_${other} PROPERTIES
-                       FIXTURES_REQUIRED "diffusion_np1;diffusion_${other}" LABELS system)
-endforeach()
+invariance_series(diffusion SPLITSPH_DIFF_ARGS "" np1 np2 np3 threads2)
 
 # Coarsening keeps the answer rank- and thread-independent: the dam break
 # with the zone criterion over the right half of the column (540 splits at
@@ -205,27 +204,8 @@ endforeach()
 set(SPLITSPH_MERGE_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set refinement.mode=dynamic
     --set refinement.criterion=zone --set "refinement.zones=[{lower: [10, 0], upper: [25, 25]}]"
     --set refinement.merge.enabled=true --set refinement.merge.min_steps=50 --set output.snapshot_every=100
-    --set output.diagnostics_every=50)
-foreach(np 1 2 3 4)
-  add_test(NAME merge_run_np${np}
-           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe $<TARGET_FILE:splitsph>
-                   ${SPLITSPH_MERGE_ARGS} --set time.max_steps=2500 --out ${CMAKE_CURRENT_BINARY_DIR}/merge/np${np})
-  set_tests_properties(merge_run_np${np} PROPERTIES PROCESSORS ${np} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                       FIXTURES_SETUP merge_np${np} LABELS "mpi;system")
-endforeach()
-add_test(NAME merge_run_threads2
-         COMMAND $<TARGET_FILE:splitsph> ${SPLITSPH_MERGE_ARGS} --set time.max_steps=2500 --threads 2
-                 --out ${CMAKE_CURRENT_BINARY_DIR}/merge/threads2)
-set_tests_properties(merge_run_threads2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                     FIXTURES_SETUP merge_threads2 LABELS system)
-foreach(other np2 np3 np4 threads2)
-  add_test(NAME merge_identical_np1_${other}
-           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
-                   ${CMAKE_CURRENT_BINARY_DIR}/merge/np1/snapshots/snapshot_000001.h5
-                   ${CMAKE_CURRENT_BINARY_DIR}/merge/${other}/snapshots/snapshot_000001.h5)
-  set_tests_properties(merge_identical_np1_${other} PROPERTIES FIXTURES_REQUIRED "merge_np1;merge_${other}"
-                       LABELS system)
-endforeach()
+    --set output.diagnostics_every=50 --set time.max_steps=2500)
+invariance_series(merge SPLITSPH_MERGE_ARGS "" np1 np2 np3 np4 threads2)
 add_test(NAME merge_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/merge_checks.py 150
                                    ${CMAKE_CURRENT_BINARY_DIR}/merge/np1 ${CMAKE_CURRENT_BINARY_DIR}/merge/np2
                                    ${CMAKE_CURRENT_BINARY_DIR}/merge/np3 ${CMAKE_CURRENT_BINARY_DIR}/merge/np4)
@@ -239,19 +219,7 @@ set_tests_properties(merge_counts PROPERTIES FIXTURES_REQUIRED "merge_np1;merge_
 set(SPLITSPH_LEVEL3_ARGS run ${CMAKE_SOURCE_DIR}/cases/drop_splash.yaml --quiet --set refinement.mode=dynamic
     --set refinement.max_level=3 --set refinement.merge.enabled=true --set fluid.density_min=100
     --set time.end=1.8 --set output.snapshot_every=10 --set output.diagnostics_every=50)
-foreach(np 1 2)
-  add_test(NAME merge_level3_run_np${np}
-           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe $<TARGET_FILE:splitsph>
-                   ${SPLITSPH_LEVEL3_ARGS} --out ${CMAKE_CURRENT_BINARY_DIR}/merge_level3/np${np})
-  set_tests_properties(merge_level3_run_np${np} PROPERTIES PROCESSORS ${np} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                       FIXTURES_SETUP merge_level3_np${np} LABELS "mpi;system;slow")
-endforeach()
-add_test(NAME merge_level3_identical_np1_np2
-         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
-                 ${CMAKE_CURRENT_BINARY_DIR}/merge_level3/np1/snapshots/snapshot_000001.h5
-                 ${CMAKE_CURRENT_BINARY_DIR}/merge_level3/np2/snapshots/snapshot_000001.h5)
-set_tests_properties(merge_level3_identical_np1_np2 PROPERTIES
-                     FIXTURES_REQUIRED "merge_level3_np1;merge_level3_np2" LABELS "system;slow")
+invariance_series(merge_level3 SPLITSPH_LEVEL3_ARGS ";slow" np1 np2)
 add_test(NAME merge_level3_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/merge_checks.py 500
                                           ${CMAKE_CURRENT_BINARY_DIR}/merge_level3/np1
                                           ${CMAKE_CURRENT_BINARY_DIR}/merge_level3/np2)
@@ -269,19 +237,7 @@ set_tests_properties(merge_tank PROPERTIES LABELS "restart;system")
 set(SPLITSPH_LEVEL2_ARGS run ${CMAKE_SOURCE_DIR}/cases/drop_splash.yaml --quiet --set refinement.mode=dynamic
     --set refinement.max_level=2 --set refinement.merge.enabled=true --set time.end=3 --set output.snapshot_every=10
     --set output.diagnostics_every=50)
-foreach(np 1 3)
-  add_test(NAME merge_level2_run_np${np}
-           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe $<TARGET_FILE:splitsph>
-                   ${SPLITSPH_LEVEL2_ARGS} --out ${CMAKE_CURRENT_BINARY_DIR}/merge_level2/np${np})
-  set_tests_properties(merge_level2_run_np${np} PROPERTIES PROCESSORS ${np} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                       FIXTURES_SETUP merge_level2_np${np} LABELS "mpi;system")
-endforeach()
-add_test(NAME merge_level2_identical_np1_np3
-         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
-                 ${CMAKE_CURRENT_BINARY_DIR}/merge_level2/np1/snapshots/snapshot_000001.h5
-                 ${CMAKE_CURRENT_BINARY_DIR}/merge_level2/np3/snapshots/snapshot_000001.h5)
-set_tests_properties(merge_level2_identical_np1_np3 PROPERTIES
-                     FIXTURES_REQUIRED "merge_level2_np1;merge_level2_np3" LABELS system)
+invariance_series(merge_level2 SPLITSPH_LEVEL2_ARGS "" np1 np3)
 add_test(NAME merge_level2_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/merge_checks.py 100
                                           ${CMAKE_CURRENT_BINARY_DIR}/merge_level2/np1
                                           ${CMAKE_CURRENT_BINARY_DIR}/merge_level2/np3)
