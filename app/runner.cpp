@@ -158,12 +158,14 @@ class ScopedTimer {
 };
 }  // namespace
 
-struct Runner::Outputs {
+template <int D>
+struct Runner<D>::Outputs {
   std::unique_ptr<io::CsvWriter> diagnostics, surge, height, points;
   std::unique_ptr<io::XdmfWriter> xdmf;
 };
 
-Runner::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions& opt)
+template <int D>
+Runner<D>::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions& opt)
     : comm_(comm), cfg_(cfg), opt_(opt), io_(std::make_unique<Outputs>()) {
   out_ = opt.out_dir.empty() ? "out/" + cfg.name : opt.out_dir;
   eos_ = make_eos(cfg);
@@ -209,15 +211,18 @@ Runner::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions& o
   warn_if_threads_share_cores(comm, std::max(1, opt.threads));
 }
 
-Runner::~Runner() = default;
+template <int D>
+Runner<D>::~Runner() = default;
 
-bool Runner::finished() const {
+template <int D>
+bool Runner<D>::finished() const {
   const bool by_time = time_ >= cfg_.t_end * (1.0 - 1e-12);
   const bool by_steps = cfg_.max_steps > 0 && step_ >= cfg_.max_steps;
   return by_time || by_steps;
 }
 
-void Runner::initialise() {
+template <int D>
+void Runner<D>::initialise() {
   // Decomposition first: the block map from the scene's positions, then
   // every rank builds only the particles it owns.
   decomp_->initial_partition([&](const std::function<void(const V&, double)>& visit) {
@@ -246,7 +251,8 @@ void Runner::initialise() {
   if (cfg_.output.snapshot_every > 0) write_snapshot();
 }
 
-void Runner::open_outputs(bool append) {
+template <int D>
+void Runner<D>::open_outputs(bool append) {
   const auto mode = append ? io::CsvWriter::Mode::kAppend : io::CsvWriter::Mode::kTruncate;
   if (!opt_.write_outputs) return;
   {
@@ -265,9 +271,6 @@ void Runner::open_outputs(bool append) {
                                        "mass",
                                        "kinetic_energy",
                                        "potential_energy",
-                                       "momentum_x",
-                                       "momentum_y",
-                                       "angular_momentum",
                                        "max_speed",
                                        "imbalance",
                                        "wall_crossings",
@@ -278,6 +281,17 @@ void Runner::open_outputs(bool append) {
                                        "mass_left",
                                        "particles_merged",
                                        "merge_energy_change"};
+    // Momentum and angular momentum after the potential energy: 2D px, py, L
+    // (its z component); 3D px, py, pz, Lx, Ly, Lz.
+    {
+      std::vector<std::string> mom{"momentum_x", "momentum_y"};
+      if constexpr (Dim == 3)
+        mom.insert(mom.end(),
+                   {"momentum_z", "angular_momentum_x", "angular_momentum_y", "angular_momentum_z"});
+      else
+        mom.push_back("angular_momentum");
+      diag_cols.insert(diag_cols.begin() + 7, mom.begin(), mom.end());
+    }
     for (int k = 0; k < level_columns_; ++k) diag_cols.push_back("particles_level_" + std::to_string(k));
     io_->diagnostics = std::make_unique<io::CsvWriter>(comm_, out_ + "/diagnostics.csv", diag_cols, mode);
     if (cfg_.output.surge_front)
@@ -286,9 +300,10 @@ void Runner::open_outputs(bool append) {
           std::vector<std::string>{"time", "t_sqrt_g_over_H0", "Z", "Z_over_Z0"}, mode, 100);
     if (!cfg_.output.water_height.empty()) {
       std::vector<std::string> cols{"time"};
-      for (double x : cfg_.output.water_height) {
+      for (std::size_t k = 0; k < cfg_.output.water_height.size(); ++k) {
         std::ostringstream s;
-        s << "H_at_x=" << x;
+        s << "H_at_x=" << cfg_.output.water_height[k];
+        if constexpr (Dim == 3) s << "_y=" << cfg_.output.water_height_y[k];
         cols.push_back(s.str());
       }
       io_->height =
@@ -309,13 +324,16 @@ void Runner::open_outputs(bool append) {
   }
 }
 
-double Runner::next_stop() const {
+template <int D>
+double Runner<D>::next_stop() const {
   double t = cfg_.t_end;
   if (cfg_.output.snapshot_every > 0) t = std::min(t, next_snapshot_);
   return t;
 }
 
-void Runner::gather_neighbours(double halo_range, unsigned uses, double* halo_seconds, double* cell_seconds) {
+template <int D>
+void Runner<D>::gather_neighbours(double halo_range, unsigned uses, double* halo_seconds,
+                                  double* cell_seconds) {
   {
     double unused = 0;
     ScopedTimer t(halo_seconds ? *halo_seconds : unused);
@@ -339,7 +357,8 @@ void Runner::gather_neighbours(double halo_range, unsigned uses, double* halo_se
                            " m, on which the halo width is based");
 }
 
-void Runner::update_cell_size() {
+template <int D>
+void Runner<D>::update_cell_size() {
   double lo = std::numeric_limits<double>::infinity(), hi = 0;
   for (std::size_t i = 0; i < ps_.n_owned; ++i) {
     lo = std::min(lo, ps_.h[i]);
@@ -350,7 +369,8 @@ void Runner::update_cell_size() {
   if (hi > 0) cell_size_ = CellList<Dim>::default_cell_size(lo, hi);
 }
 
-void Runner::evaluate() {
+template <int D>
+void Runner<D>::evaluate() {
   gather_neighbours(range_, kEval, &times_.halo, &times_.neighbour);
   StepLimits lim;
   {
@@ -365,7 +385,8 @@ void Runner::evaluate() {
   dt_next_ = decomp_->min(Integrator<Dim>::time_step(lim, cfg_.cfl));
 }
 
-void Runner::step() {
+template <int D>
+void Runner<D>::step() {
   // Land exactly on output times and on the end time.
   const double dt = std::min(dt_, next_stop() - time_);
   const FaultSpec& fault = fault_spec();
@@ -431,7 +452,8 @@ void Runner::step() {
   progress(false);
 }
 
-void Runner::check_blowup(double dt) {
+template <int D>
+void Runner<D>::check_blowup(double dt) {
   const auto bad = Integrator<Dim>::find_blowup(ps_, cfg_.density_min, cfg_.density_max);
   // The lowest rank that found one reports it (one allreduce per step).
   const int first = static_cast<int>(comm_.min(bad ? comm_.rank() : comm_.size()));
@@ -473,7 +495,8 @@ void Runner::check_blowup(double dt) {
   throw BlowUpError(msg);
 }
 
-void Runner::refine_wave() {
+template <int D>
+void Runner<D>::refine_wave() {
   // The state is synchronised here (after the closing kick): the CSPM
   // densities of the daughters are interpolated from the configuration at
   // t^{n+1}, over halo copies refreshed for it and the wall ghosts.
@@ -508,7 +531,8 @@ void Runner::refine_wave() {
   }
 }
 
-void Runner::merge_wave() {
+template <int D>
+void Runner<D>::merge_wave() {
   // After the split wave, on the same synchronised state. The siblings'
   // fields come from halo copies refreshed now (range 2 h_max: every sibling
   // of an owned particle that can pass the distance test is there).
@@ -574,7 +598,8 @@ void Runner::merge_wave() {
   rebalance_pending_ = true;  // as after a split wave
 }
 
-void Runner::rebalance(bool force) {
+template <int D>
+void Runner<D>::rebalance(bool force) {
   ScopedTimer t(times_.rebalance);
   const auto st = decomp_->rebalance(ps_, cfg_.decomposition.rebalance_trigger, force);
   if (!st.attempted) return;
@@ -589,12 +614,15 @@ void Runner::rebalance(bool force) {
                 static_cast<unsigned long long>(st.moved), st.seconds, st.changed ? "" : " (old map kept)");
 }
 
-void Runner::write_diagnostics() {
+template <int D>
+void Runner<D>::write_diagnostics() {
   ScopedTimer t(times_.output);
   imbalance_ = decomp_->imbalance(ps_);
-  // mass, ke, pe, px, py, L, wall crossings, particles left, mass left, then
-  // the particle count of each level (the `level` field: static and dynamic).
-  constexpr int kSums = 9;
+  // mass, ke, pe, wall crossings, particles left, mass left, momentum (Dim),
+  // angular momentum (1 in 2D, 3 in 3D), then the particle count of each
+  // level (the `level` field: static and dynamic).
+  constexpr int kL = Dim == 3 ? 3 : 1;
+  constexpr int kSums = 6 + Dim + kL;
   diag_sums_.assign(static_cast<std::size_t>(kSums + level_columns_), 0.0);
   double* s = diag_sums_.data();
   double vmax = 0;
@@ -606,42 +634,34 @@ void Runner::write_diagnostics() {
     s[0] += m;
     s[1] += 0.5 * m * v.squaredNorm();
     s[2] -= m * g_.dot(x - walls_.lower);
-    s[3] += m * v[0];
-    s[4] += m * v[1];
-    s[5] += m * (x[0] * v[1] - x[1] * v[0]);
+    for (int d = 0; d < Dim; ++d) s[6 + d] += m * v[d];
+    if constexpr (Dim == 3) {
+      const V L = m * x.cross(v);
+      for (int d = 0; d < 3; ++d) s[6 + Dim + d] += L[d];
+    } else {
+      s[6 + Dim] += m * (x[0] * v[1] - x[1] * v[0]);
+    }
     vmax = std::max(vmax, v.norm());
   }
-  s[6] = static_cast<double>(wall_crossings_);
-  s[7] = static_cast<double>(particles_left_);
-  s[8] = mass_left_;
+  s[3] = static_cast<double>(wall_crossings_);
+  s[4] = static_cast<double>(particles_left_);
+  s[5] = mass_left_;
   decomp_->sum(std::span<double>(diag_sums_));
   vmax = decomp_->max(vmax);
   if (!io_->diagnostics) return;
-  diag_row_.assign({static_cast<double>(step_),
-                    time_,
-                    dt_,
-                    static_cast<double>(global_particles_),
-                    s[0],
-                    s[1],
-                    s[2],
-                    s[3],
-                    s[4],
-                    s[5],
-                    vmax,
-                    imbalance_,
-                    s[6],
-                    static_cast<double>(particles_split_),
-                    static_cast<double>(rebalances_),
-                    static_cast<double>(particles_moved_),
-                    s[7],
-                    s[8],
-                    static_cast<double>(particles_merged_),
-                    merge_energy_change_});
+  diag_row_.assign(
+      {static_cast<double>(step_), time_, dt_, static_cast<double>(global_particles_), s[0], s[1], s[2]});
+  for (int k = 0; k < Dim + kL; ++k) diag_row_.push_back(s[6 + k]);
+  diag_row_.insert(diag_row_.end(),
+                   {vmax, imbalance_, s[3], static_cast<double>(particles_split_),
+                    static_cast<double>(rebalances_), static_cast<double>(particles_moved_), s[4], s[5],
+                    static_cast<double>(particles_merged_), merge_energy_change_});
   for (int k = 0; k < level_columns_; ++k) diag_row_.push_back(s[kSums + k]);
   io_->diagnostics->row(diag_row_);
 }
 
-double Runner::surge_front() const {
+template <int D>
+double Runner<D>::surge_front() const {
   // Z = max_i (x_i + d_i/2) - origin over fluid particles, d_i = h_i/(h/dx):
   // the leading edge of the front particle's volume, so that Z = Z0 at t = 0.
   double z = -1e300;
@@ -650,7 +670,8 @@ double Runner::surge_front() const {
   return decomp_->max(z) - cfg_.output.surge_origin;
 }
 
-double Runner::water_height(double xp) const {
+template <int D>
+double Runner<D>::water_height(double xp, double yp) const {
   // Height of the water column at x = xp: particles within one spacing of xp,
   // walked upward from the floor while the centre-to-centre gap to the next
   // one is at most 1.5 spacings (a detached drop or splash above is not the
@@ -666,7 +687,7 @@ double Runner::water_height(double xp) const {
   const double alpha = cfg_.refinement.alpha;
   for (std::size_t i = 0; i < ps_.n_owned; ++i) {
     const double d = ps_.h[i] / cfg_.h_over_dx / std::pow(alpha, static_cast<int>(ids::level_of(ps_.id[i])));
-    if (std::abs(ps_.x[i][0] - xp) < d) {
+    if (std::abs(ps_.x[i][0] - xp) < d && (Dim == 2 || std::abs(ps_.x[i][1] - yp) < d)) {
       ys.push_back(ps_.x[i][up]);
       ys.push_back(d);
     }
@@ -684,7 +705,8 @@ double Runner::water_height(double xp) const {
   return top - walls_.lower[up];
 }
 
-std::vector<ProbeValue<Runner::Dim>> Runner::point_probes() const {
+template <int D>
+std::vector<ProbeValue<D>> Runner<D>::point_probes() const {
   // Each rank's terms (owned fluid particles only), packed as
   // [probe, id bits, w, w p, w v]; every rank gathers all of them and sums
   // each probe's terms in id order (probe_value): bitwise the same result on
@@ -720,7 +742,8 @@ std::vector<ProbeValue<Runner::Dim>> Runner::point_probes() const {
   return out;
 }
 
-void Runner::write_probes() {
+template <int D>
+void Runner<D>::write_probes() {
   ScopedTimer t(times_.probes);
   // Every output.probes.every steps (step 0 included); a restart keeps the
   // schedule, since step_ continues.
@@ -735,7 +758,9 @@ void Runner::write_probes() {
   }
   if (!cfg_.output.water_height.empty()) {
     std::vector<double> row{time_};
-    for (double x : cfg_.output.water_height) row.push_back(water_height(x));
+    for (std::size_t k = 0; k < cfg_.output.water_height.size(); ++k)
+      row.push_back(
+          water_height(cfg_.output.water_height[k], Dim == 3 ? cfg_.output.water_height_y[k] : 0.0));
     if (io_->height) io_->height->row(row);
   }
   if (!cfg_.output.points.empty()) {
@@ -749,7 +774,8 @@ void Runner::write_probes() {
   }
 }
 
-void Runner::write_snapshot() {
+template <int D>
+void Runner<D>::write_snapshot() {
   ScopedTimer t(times_.output);
   // The next output time after this one, from the time (not the count): an
   // extra snapshot of a final state off the schedule does not shift it.
@@ -767,7 +793,8 @@ void Runner::write_snapshot() {
   ++snapshot_index_;
 }
 
-void Runner::progress(bool force) {
+template <int D>
+void Runner<D>::progress(bool force) {
   if (opt_.quiet || !comm_.root()) return;
   const double since = seconds_since(last_progress_);
   if (!force && since < cfg_.output.progress_interval) return;
@@ -789,7 +816,8 @@ void Runner::progress(bool force) {
   std::fflush(stdout);
 }
 
-bool Runner::stop_requested() {
+template <int D>
+bool Runner<D>::stop_requested() {
   // Signals arrive on any rank; the stop file is looked at by rank 0. All
   // ranks agree, in one reduction per step.
   bool stop = g_stop_signal != 0;
@@ -800,7 +828,8 @@ bool Runner::stop_requested() {
   return comm_.any(stop);
 }
 
-int Runner::run() {
+template <int D>
+int Runner<D>::run() {
   start_ = Clock::now();
   last_progress_ = start_;
   last_checkpoint_wall_ = start_;
@@ -841,7 +870,8 @@ int Runner::run() {
   return stopped ? kExitCheckpointed : kExitOk;
 }
 
-void Runner::write_checkpoint() {
+template <int D>
+void Runner<D>::write_checkpoint() {
   if (!opt_.write_outputs) return;
   ScopedTimer t(times_.output);
   const std::string dir = out_ + "/checkpoints";
@@ -899,7 +929,8 @@ void Runner::write_checkpoint() {
   last_checkpoint_wall_ = Clock::now();
 }
 
-void Runner::restore(const std::string& checkpoint) {
+template <int D>
+void Runner<D>::restore(const std::string& checkpoint) {
   std::string path = checkpoint;
   if (path == "latest") {
     // Rank 0 looks, every rank uses its answer.
@@ -983,7 +1014,8 @@ void Runner::restore(const std::string& checkpoint) {
                 static_cast<unsigned long long>(global_particles_), comm_.size());
 }
 
-void Runner::write_summary(double wall) {
+template <int D>
+void Runner<D>::write_summary(double wall) {
   if (!opt_.write_outputs) return;
   // Phase times: max over ranks (the slowest rank sets the pace).
   double ph[9] = {times_.neighbour, times_.pairs,  times_.integration, times_.halo,  times_.migration,
@@ -1048,6 +1080,9 @@ void Runner::write_summary(double wall) {
   j << "}\n";
 }
 
+template class Runner<2>;
+template class Runner<3>;
+
 int run_main(const mpi::Comm& comm, const RunOptions& opt) {
   // Errors every rank sees alike are reported by rank 0 and returned by every
   // rank; an error of one rank alone is reported by that rank, which ends the
@@ -1065,12 +1100,15 @@ int run_main(const mpi::Comm& comm, const RunOptions& opt) {
     return kExitBadInput;
   }
   try {
-    Runner r(comm, cfg, opt);
-    if (comm.root() && !opt.quiet)
-      std::printf("splitsph %s: case %s on %d rank(s) x %d thread(s), c0 = %.4g m/s, output in %s\n",
-                  version(), cfg.name.c_str(), comm.size(), opt.threads, cfg.c0,
-                  (opt.out_dir.empty() ? "out/" + cfg.name : opt.out_dir).c_str());
-    return r.run();
+    const auto go = [&](auto&& r) {
+      if (comm.root() && !opt.quiet)
+        std::printf("splitsph %s: case %s (%dD) on %d rank(s) x %d thread(s), c0 = %.4g m/s, output in %s\n",
+                    version(), cfg.name.c_str(), cfg.dimension, comm.size(), opt.threads, cfg.c0,
+                    (opt.out_dir.empty() ? "out/" + cfg.name : opt.out_dir).c_str());
+      return r.run();
+    };
+    if (cfg.dimension == 3) return go(Runner<3>(comm, cfg, opt));
+    return go(Runner<2>(comm, cfg, opt));
   } catch (const ConfigError& e) {
     report("error", e);
     return kExitBadInput;

@@ -57,9 +57,12 @@ struct PhaseTimes {
          output = 0, probes = 0, merge = 0;
 };
 
+/// One run in Dim = 2 or 3 dimensions (explicitly instantiated for both in
+/// runner.cpp; run_main picks the one the case's `dimension` names).
+template <int D>
 class Runner {
  public:
-  static constexpr int Dim = 2;
+  static constexpr int Dim = D;
   using V = Vec<Dim>;
 
   Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions& opt);
@@ -93,11 +96,12 @@ class Runner {
   std::uint64_t rebalances() const { return rebalances_; }
   /// Front position Z [m] (global max), as written to surge_front.csv.
   double surge_front() const;
-  /// Water height [m] at probe x (global), as written to water_height.csv.
-  double water_height(double x) const;
+  /// Water height [m] at probe x (2D) or (x, y) (3D; y unused in 2D),
+  /// global, as written to water_height.csv.
+  double water_height(double x, double y = 0) const;
   /// The point probes (output.probes.points, in the case's order), as
   /// written to points.csv: the same on every rank, to the bit (collective).
-  std::vector<ProbeValue<Dim>> point_probes() const;
+  std::vector<ProbeValue<D>> point_probes() const;
 
  private:
   /// Halo exchange (fields `uses`, within halo_range), pressure of the halo
@@ -181,6 +185,9 @@ class Runner {
   struct Outputs;
   std::unique_ptr<Outputs> io_;
 };
+
+extern template class Runner<2>;
+extern template class Runner<3>;
 
 /// `splitsph run`: returns the process exit code.
 int run_main(const mpi::Comm& comm, const RunOptions& opt);

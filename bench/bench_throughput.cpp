@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
                                   "time.max_steps=" + std::to_string(steps)};
       ov.insert(ov.end(), sets.begin(), sets.end());
       const auto cfg = sph::load_case(case_file, ov);
-      sph::app::Runner r(comm, cfg, opt);
+      sph::app::Runner<2> r(comm, cfg, opt);
       r.initialise();
       const auto t0 = std::chrono::steady_clock::now();
       while (!r.finished()) r.step();

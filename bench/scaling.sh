@@ -2,17 +2,19 @@
 # Weak or strong scaling series of `splitsph run`, with refinement on, off or
 # both, written as a CSV and plotted (tools/plot_scaling.py).
 #
-#   bench/scaling.sh --mode weak|strong [--dimension 2] [--ranks "1 2"]
-#                    [--refine on|off|both] [--dx 0.0520833] [--steps 30]
+#   bench/scaling.sh --mode weak|strong [--dimension 2|3] [--ranks "1 2"]
+#                    [--refine on|off|both] [--dx 0.0520833 (2D) | 0.3125 (3D)] [--steps 30]
 #                    [--threads 1] [--repeat 3] [--out out/scaling] [--build build]
 #                    [--launcher "scripts/mpirun.sh -np {np}"]
 #
-# The problem is the dam break (cases/dambreak.yaml):
+# The problem is the dam break (2D: cases/dambreak.yaml; 3D:
+# cases/dambreak_3d.yaml, the column 10 m across a free-slip channel):
 #   strong - the same problem on every rank count: the 25 m column at
-#            spacing dx (dx 0.0520833: 230,400 particles), in the 150 m tank;
+#            spacing dx (2D dx 0.0520833: 230,400 particles; 3D dx 0.3125:
+#            80 x 32 x 80 = 204,800), in the 150 m tank;
 #   weak   - the problem grows with the ranks P: a column 25 P m wide in a
 #            tank 150 P m long, so every rank holds about one column's
-#            particles (230,400 at dx 0.0520833).
+#            particles (230,400 in 2D, 204,800 in 3D at the default dx).
 # Refinement "on" is the dynamic refinement of bench/strong_scaling.sh: a
 # zone criterion over the upper right quarter of the (first) column splits
 # it in the first wave (57,600 parents -> +172,800 particles at dx
@@ -33,7 +35,7 @@
 # something up to the cores there are (README "Distributed runs").
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-mode="" dim=2 ranks="1 2" refine=both dx=0.0520833 steps=30 threads=1 repeat=3
+mode="" dim=2 ranks="1 2" refine=both dx="" steps=30 threads=1 repeat=3
 out="$here/out/scaling" build="$here/build" launcher="$here/scripts/mpirun.sh -np {np}"
 usage() { sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while [ $# -gt 0 ]; do
@@ -55,10 +57,11 @@ while [ $# -gt 0 ]; do
 done
 case "$mode" in weak | strong) ;; *) echo "scaling.sh: --mode weak|strong is required" >&2; usage ;; esac
 case "$refine" in on | off | both) ;; *) echo "scaling.sh: --refine on|off|both, not '$refine'" >&2; exit 2 ;; esac
-if [ "$dim" != 2 ]; then
-  echo "scaling.sh: --dimension $dim: the runner is 2D only so far (README \"Known limitations\"); use 2" >&2
-  exit 2
-fi
+case "$dim" in
+  2) case_file="$here/cases/dambreak.yaml" dx=${dx:-0.0520833} ;;
+  3) case_file="$here/cases/dambreak_3d.yaml" dx=${dx:-0.3125} ;;
+  *) echo "scaling.sh: --dimension 2|3, not '$dim'" >&2; exit 2 ;;
+esac
 for p in $ranks $repeat $steps; do
   [[ "$p" =~ ^[1-9][0-9]*$ ]] || { echo "scaling.sh: --ranks, --repeat, --steps: '$p' is not a positive integer" >&2; exit 2; }
 done
@@ -78,18 +81,26 @@ for ((r = 1; r <= repeat; r++)); do
       scale=1
       if [ "$mode" = weak ]; then
         scale=$p
-        sets+=(--set "tank.upper=[$((150 * p)), 60]" --set "blocks.0.upper=[$((25 * p)), 25]")
+        if [ "$dim" = 2 ]; then
+          sets+=(--set "tank.upper=[$((150 * p)), 60]" --set "blocks.0.upper=[$((25 * p)), 25]")
+        else
+          sets+=(--set "tank.upper=[$((150 * p)), 10, 60]" --set "blocks.0.upper=[$((25 * p)), 10, 25]")
+        fi
       fi
       if [ "$rf" = on ]; then
         zones=""
         for ((c = 0; c < scale; c++)); do
-          zones+="${zones:+, }{lower: [$((25 * c + 12)).5, 12.5], upper: [$((25 * c + 25)), 25]}"
+          if [ "$dim" = 2 ]; then
+            zones+="${zones:+, }{lower: [$((25 * c + 12)).5, 12.5], upper: [$((25 * c + 25)), 25]}"
+          else
+            zones+="${zones:+, }{lower: [$((25 * c + 12)).5, 0, 12.5], upper: [$((25 * c + 25)), 10, 25]}"
+          fi
         done
         sets+=(--set refinement.mode=dynamic --set refinement.criterion=zone --set "refinement.zones=[$zones]")
       fi
       dir="$out/${mode}_refine-${rf}_np${p}_r$r"
       rm -rf "$dir"
-      cmd=(${launcher//\{np\}/$p} "$bin" run "$here/cases/dambreak.yaml" --quiet --threads "$threads" --out "$dir"
+      cmd=(${launcher//\{np\}/$p} "$bin" run "$case_file" --quiet --threads "$threads" --out "$dir"
            "${sets[@]}")
       echo "scaling.sh: [repeat $r] ${cmd[*]}" >&2
       "${cmd[@]}" >"$dir.log" 2>&1 || { echo "scaling.sh: the run on $p rank(s) failed: see $dir.log" >&2; exit 1; }
@@ -123,7 +134,8 @@ for rf in dict.fromkeys(k[0] for k in by):
         eff = base[0] * base[1] / (p * t) if mode == "strong" else base[0] / t
         ph = r["phase_seconds"]
         tot = sum(ph.values())
-        start = r["final_particles"] - 3 * (r.get("particles_split", 0) - r.get("particles_merged", 0))
+        k = 2 ** int(dim) - 1  # particles added by one split
+        start = r["final_particles"] - k * (r.get("particles_split", 0) - r.get("particles_merged", 0))
         lines.append(",".join([mode, dim, rf, str(p), threads, str(len(runs)), str(start), str(r["final_particles"]),
                                str(r["steps"]), f"{t:.6g}", f"{runs[0][0]:.6g}", f"{runs[-1][0]:.6g}", f"{eff:.4f}",
                                f"{r['wall_seconds']:.4g}"] + [f"{ph[k] / tot:.4f}" for k in phases]))

@@ -28,7 +28,10 @@
 # non-empty and contain no '/'.
 name: reference
 
-# integer, default 2. Space dimension; only 2 is built in this version.
+# integer, default 2, 2 or 3. Space dimension. Every list[D] key has D entries;
+# in 3D the axes are x, y, z (tank.boundaries z_min/z_max), gravity usually
+# points along -z, blocks are box | sphere, and a split makes 8 daughters
+# (cases/dambreak_3d.yaml, tank_at_rest_3d.yaml, drop_splash_3d.yaml).
 dimension: 2
 
 # number, default 1, > 0. Metres per length unit of this file: every length
@@ -80,7 +83,7 @@ resolution:
 blocks:
   # A rectangle: particle centres at lower + (k + 1/2) dx, so that the block's
   # edges are the particle volumes' edges.
-  - shape: rectangle        # choice, required: rectangle | circle
+  - shape: rectangle        # choice, required: rectangle | circle (2D); box | sphere (3D)
     lower: [-12.5, 0]       # list[D] m, required (rectangle). Lower corner.
     upper: [12.5, 10]       # list[D] m, required (rectangle). Upper corner; > lower.
     velocity: [0, 0]        # list[D] m/s, default all 0. Initial velocity of the block.
@@ -89,7 +92,8 @@ blocks:
   - shape: circle
     center: [0, 13.3]       # list[D] m, required (circle). Centre.
     radius: 2               # number m, required (circle), > 0.
-    # choice, default rings: rings   - concentric rings at radius k dx with 6k
+    # choice, default rings (2D; lattice in 3D, where rings is refused):
+    #                        rings   - concentric rings at radius k dx with 6k
     #                                  particles each, the disc's area shared equally;
     #                        lattice - the square lattice points (through the
     #                                  centre) within radius - dx/2, mass rho0 dx^D.
@@ -274,9 +278,10 @@ output:
     # list of numbers m, default empty, each inside the tank (x). Positions
     # where water_height.csv records the water column height, one column
     # per position named H_at_x=<x> (a detached splash above is not counted).
+    # In 3D a list of [x, y] pairs (the column along z), columns H_at_x=<x>_y=<y>.
     water_height: [0, 6.25]
     # list, default empty. Point probes: points.csv with columns time, then
-    # per probe in this order <name>_p, <name>_vx, <name>_vy, <name>_n:
+    # per probe in this order <name>_p, <name>_vx, <name>_vy (3D: and <name>_vz), <name>_n:
     # pressure [Pa] and velocity [m/s] by a Shepard-normalised kernel
     # interpolation over the fluid particles, each with its own h,
     #   f = sum_j f_j W(|x - x_j|, h_j) V_j / sum_j W(|x - x_j|, h_j) V_j,  V_j = m_j / rho_j,

@@ -292,7 +292,7 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
   if (c.name.empty() || c.name.find('/') != std::string::npos)
     top.fail(root["name"], "name", "must be a non-empty name without '/'");
   c.dimension = static_cast<int>(top.integer(
-      "dimension", 2, [](std::int64_t d) { return d == 2; }, "only 2 is built in this version"));
+      "dimension", 2, [](std::int64_t d) { return d == 2 || d == 3; }, "2 or 3"));
   const auto D = static_cast<std::size_t>(c.dimension);
   // Every length key of the case (tank, spacings, blocks, zones, probe
   // positions) is in units of length_scale metres: one --set rescales a scene.
@@ -343,14 +343,19 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
       YAML::Node ri(YAML::NodeType::Map);
       Section s(ctx, bl[i], "blocks." + std::to_string(i), ri);
       BlockSpec b;
-      const std::string shape = s.choice("shape", std::nullopt, {"rectangle", "circle"});
+      // circle (2D) and sphere (3D) name the same shape; box is rectangle's 3D name.
+      const std::string shape = s.choice("shape", std::nullopt, {"rectangle", "box", "circle", "sphere"});
+      if ((D == 2 && (shape == "sphere" || shape == "box")) ||
+          (D == 3 && (shape == "circle" || shape == "rectangle")))
+        s.fail(bl[i]["shape"], s.path() + ".shape",
+               D == 2 ? "in 2D a block is a rectangle or a circle" : "in 3D a block is a box or a sphere");
       b.dx = Ls * s.number("dx", c.dx / Ls, positive, "> 0");
       b.velocity = s.vector("velocity", D, std::vector<double>(D, 0.0));
       b.split = static_cast<int>(s.integer(
           "split", 0, [](std::int64_t v) { return v >= 0 && v <= 4; }, "0 .. 4"));
       b.level = static_cast<int>(s.integer(
           "level", b.split, [](std::int64_t v) { return v >= 0 && v <= 7; }, "0 .. 7"));
-      if (shape == "rectangle") {
+      if (shape == "rectangle" || shape == "box") {
         b.shape = BlockSpec::Shape::Rectangle;
         b.lower = scaled(s.vector("lower", D, std::nullopt));
         b.upper = scaled(s.vector("upper", D, std::nullopt));
@@ -363,7 +368,11 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
         b.shape = BlockSpec::Shape::Circle;
         b.center = scaled(s.vector("center", D, std::nullopt));
         b.radius = Ls * s.number("radius", std::nullopt, positive, "> 0");
-        const std::string layout = s.choice("layout", std::string("rings"), {"rings", "lattice"});
+        // Rings (6k particles on ring k) are a 2D layout; a sphere is cut from the lattice.
+        const std::string layout =
+            s.choice("layout", std::string(D == 2 ? "rings" : "lattice"), {"rings", "lattice"});
+        if (D == 3 && layout == "rings")
+          s.fail(bl[i]["layout"], s.path() + ".layout", "rings is a 2D layout; a sphere uses lattice");
         b.layout = layout == "rings" ? BlockSpec::Layout::Rings : BlockSpec::Layout::Lattice;
         for (std::size_t d = 0; d < D; ++d)
           if (b.center[d] - b.radius < c.lower[d] - 1e-9 || b.center[d] + b.radius > c.upper[d] + 1e-9)
@@ -527,18 +536,35 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
     YAML::Node wh = p.raw("water_height");
     YAML::Node rw(YAML::NodeType::Sequence);
     if (wh) {
-      if (!wh.IsSequence()) p.fail(wh, "output.probes.water_height", "expected a list of x positions");
+      // 2D: a list of x; 3D: a list of [x, y] (the column is walked along z).
+      const char* what = D == 2 ? "expected a list of x positions" : "expected a list of [x, y] positions";
+      if (!wh.IsSequence()) p.fail(wh, "output.probes.water_height", what);
       for (std::size_t i = 0; i < wh.size(); ++i) {
-        double x = 0;
+        std::vector<double> xy;
         try {
-          x = Ls * wh[i].as<double>();
+          if (D == 2) {
+            xy.push_back(Ls * wh[i].as<double>());
+          } else {
+            if (!wh[i].IsSequence() || wh[i].size() != 2) p.fail(wh[i], "output.probes.water_height", what);
+            for (std::size_t a = 0; a < 2; ++a) xy.push_back(Ls * wh[i][a].as<double>());
+          }
         } catch (const YAML::Exception&) {
-          p.fail(wh[i], "output.probes.water_height", "expected a list of numbers");
+          p.fail(wh[i], "output.probes.water_height", what);
         }
-        if (x < c.lower[0] || x > c.upper[0])
-          p.fail(wh[i], "output.probes.water_height", "probe outside the tank");
-        O.water_height.push_back(x);
-        rw.push_back(x / Ls);
+        for (std::size_t a = 0; a < xy.size(); ++a)
+          if (xy[a] < c.lower[a] || xy[a] > c.upper[a])
+            p.fail(wh[i], "output.probes.water_height", "probe outside the tank");
+        O.water_height.push_back(xy[0]);
+        if (D == 3) {
+          O.water_height_y.push_back(xy[1]);
+          YAML::Node pair(YAML::NodeType::Sequence);
+          pair.push_back(xy[0] / Ls);
+          pair.push_back(xy[1] / Ls);
+          pair.SetStyle(YAML::EmitterStyle::Flow);
+          rw.push_back(pair);
+        } else {
+          rw.push_back(xy[0] / Ls);
+        }
       }
     }
     rw.SetStyle(YAML::EmitterStyle::Flow);

@@ -24,7 +24,7 @@ class ConfigError : public std::runtime_error {
 };
 
 struct BlockSpec {
-  enum class Shape { Rectangle, Circle } shape = Shape::Rectangle;
+  enum class Shape { Rectangle, Circle } shape = Shape::Rectangle;  ///< 3D: box, sphere
   enum class Layout { Lattice, Rings } layout = Layout::Lattice;
   std::vector<double> lower, upper;  ///< rectangle corners [m]
   std::vector<double> center;        ///< circle centre [m]
@@ -128,6 +128,7 @@ struct CaseConfig {
     bool surge_front = false;
     double surge_origin = 0, surge_Z0 = 1, surge_H0 = 1;
     std::vector<double> water_height;    ///< probe x positions [m]
+    std::vector<double> water_height_y;  ///< 3D: probe y positions [m] (one per x)
     std::vector<PointProbeSpec> points;  ///< point probes, in the order of the case
     int probes_every = 1;                ///< steps between rows of the probes/*.csv files
   } output;

@@ -175,5 +175,9 @@ template void enumerate_scene<2>(const CaseConfig&, const TaitEos&,
                                  const std::function<void(const SceneParticle<2>&)>&);
 template void build_scene<2>(const CaseConfig&, const TaitEos&, ParticleSet<2>&,
                              const std::function<bool(const Vec<2>&)>&);
+template void enumerate_scene<3>(const CaseConfig&, const TaitEos&,
+                                 const std::function<void(const SceneParticle<3>&)>&);
+template void build_scene<3>(const CaseConfig&, const TaitEos&, ParticleSet<3>&,
+                             const std::function<bool(const Vec<3>&)>&);
 
 }  // namespace sph

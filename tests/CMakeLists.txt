@@ -117,6 +117,25 @@ foreach(other np2 np3 np4 threads2)
                        LABELS system)
 endforeach()
 
+# The same in 3D: the 3D dam break at its coarse spacing (1350 particles)
+# with dynamic refinement (8 daughters; about 350 splits and 9 rebalances in
+# 800 steps), point probes and water-height probes riding along.
+set(SPLITSPH_RANKS3D_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak_3d.yaml --quiet --set resolution.dx=1.666667
+    --set refinement.mode=dynamic --set refinement.velocity_threshold=7 --set time.max_steps=800
+    --set output.snapshot_every=100 --set output.diagnostics_every=50 --set output.probes.every=5
+    --set "output.probes.points=[{name: wall, position: [0, 5, 5]}, {name: floor, position: [12.5, 5, 0]}, {name: side, position: [10, 0, 10]}]"
+    --set "output.probes.water_height=[[5, 5], [20, 2]]")
+invariance_series(ranks3d SPLITSPH_RANKS3D_ARGS "" np1 np2 np3 np4 threads2)
+foreach(other np2 np3 np4 threads2)
+  foreach(csv points water_height)
+    add_test(NAME ranks3d_identical_${csv}_np1_${other}
+             COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_CURRENT_BINARY_DIR}/ranks3d/np1/probes/${csv}.csv
+                     ${CMAKE_CURRENT_BINARY_DIR}/ranks3d/${other}/probes/${csv}.csv)
+    set_tests_properties(ranks3d_identical_${csv}_np1_${other} PROPERTIES
+                         FIXTURES_REQUIRED "ranks3d_np1;ranks3d_${other}" LABELS system)
+  endforeach()
+endforeach()
+
 # One error discipline (tests/failure_exits.sh): a fault on rank 1 ends every
 # rank with its exit code (4 blow-up, 5 I/O) within 30 s; a signal to one rank
 # or the STOP file stops with a checkpoint (exit 3) that --restart continues.

@@ -73,3 +73,10 @@ set(SPLITSPH_RESTART_MERGE_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --qu
     --set refinement.merge.enabled=true --set refinement.merge.min_steps=50 --set output.snapshot_every=0
     --set output.diagnostics_every=50)
 restart_series(restart_merge SPLITSPH_RESTART_MERGE_ARGS 1000 2000 2_3 4_1)
+
+# In 3D: the 3D dam break with dynamic refinement (about 110 splits before
+# step 400 and 240 after it, rebalances on both sides).
+set(SPLITSPH_RESTART_3D_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak_3d.yaml --quiet --set resolution.dx=1.666667
+    --set refinement.mode=dynamic --set refinement.velocity_threshold=7 --set output.snapshot_every=0
+    --set output.diagnostics_every=50)
+restart_series(restart3d SPLITSPH_RESTART_3D_ARGS 400 800 2_3 4_1)

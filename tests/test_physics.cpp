@@ -35,7 +35,7 @@ double allreduce(double x, MPI_Op op) {
 /// before it acts, so this is what the physics let through. (Checking the
 /// positions after a step could never fail: the guard has reflected every
 /// crossing by then.)
-double crossings_before_guard(const sph::app::Runner& r) {
+double crossings_before_guard(const sph::app::Runner<2>& r) {
   return allreduce(static_cast<double>(r.wall_crossings()), MPI_SUM);
 }
 
@@ -58,7 +58,7 @@ blocks:
 )";
   sph::mpi::Comm comm;
   const auto cfg = sph::parse_case(text, "periodic.yaml", {});
-  sph::app::Runner r(comm, cfg, quiet());
+  sph::app::Runner<2> r(comm, cfg, quiet());
   r.initialise();
   auto momentum = [&](double& mv_abs) {
     double p[3] = {0, 0, 0};
@@ -94,7 +94,7 @@ TEST(Physics, HydrostaticTank) {
   sph::mpi::Comm comm;
   const auto cfg = sph::load_case(SPLITSPH_SOURCE_DIR "/cases/hydrostatic.yaml",
                                   {"time.end=1.5", "output.snapshot_every=0"});
-  sph::app::Runner r(comm, cfg, quiet());
+  sph::app::Runner<2> r(comm, cfg, quiet());
   r.initialise();
   while (!r.finished()) r.step();
   const double H = 0.5, g = 9.81, rho0 = 1000, dx = cfg.dx;
@@ -124,7 +124,7 @@ TEST(Physics, DamBreak3600FrontAgainstMartinMoyce) {
   const auto cfg = sph::load_case(
       SPLITSPH_SOURCE_DIR "/cases/dambreak.yaml",
       {"resolution.dx=0.416667", "time.end=" + std::to_string(t_end), "output.snapshot_every=0"});
-  sph::app::Runner r(comm, cfg, quiet());
+  sph::app::Runner<2> r(comm, cfg, quiet());
   r.initialise();
   std::vector<double> ts{0}, zs{r.surge_front() / 25.0};
   while (!r.finished()) {
@@ -179,7 +179,7 @@ TEST(Physics, DamBreak3600FrontAgainstMartinMoyce) {
 TEST(Physics, DamBreakImpactAgainstExperiment) {
   sph::mpi::Comm comm;
   auto cfg = sph::load_case(SPLITSPH_SOURCE_DIR "/cases/dambreak_impact.yaml", {"output.snapshot_every=0"});
-  sph::app::Runner r(comm, cfg, quiet());
+  sph::app::Runner<2> r(comm, cfg, quiet());
   r.initialise();
   const double H = cfg.length_scale, rho_gH = 1000 * 9.81 * H, s = std::sqrt(9.81 / H);
   double arrival = -1;
@@ -235,7 +235,7 @@ TEST(Physics, LaminarShearWaveDecaysAtViscousRate) {
   }
   sph::mpi::Comm comm;
   const auto cfg = sph::parse_case(text.str(), "shear_wave.yaml", {});
-  sph::app::Runner r(comm, cfg, quiet());
+  sph::app::Runner<2> r(comm, cfg, quiet());
   r.initialise();
   auto amplitude = [&] {
     double s[2] = {0, 0};
@@ -264,7 +264,7 @@ TEST(Physics, WallsHoldInTheShippedCases) {
   for (const char* name : {"dambreak", "drop_splash"}) {
     const auto cfg = sph::load_case(std::string(SPLITSPH_SOURCE_DIR "/cases/") + name + ".yaml",
                                     {"output.snapshot_every=0"});
-    sph::app::Runner r(comm, cfg, quiet());
+    sph::app::Runner<2> r(comm, cfg, quiet());
     r.initialise();
     while (!r.finished()) r.step();
     EXPECT_EQ(crossings_before_guard(r), 0.0) << name;

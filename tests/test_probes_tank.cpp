@@ -71,7 +71,7 @@ TEST(Probes, TankAtRest) {
   const double p_floor = rho0 * g * (H - y_bar), pH = rho0 * g * H;
   EXPECT_NEAR(y_bar / dx, 0.643, 0.001);
 
-  sph::app::Runner r(comm, cfg, quiet());
+  sph::app::Runner<2> r(comm, cfg, quiet());
   r.initialise();
   auto pr = r.point_probes();
   ASSERT_EQ(pr.size(), 3u);
@@ -124,7 +124,7 @@ TEST(Probes, WaterHeightOfAStaticallySplitBlock) {
   for (const char* split : {"blocks.0.split=0", "blocks.0.split=1"}) {
     const auto cfg = sph::load_case(SPLITSPH_SOURCE_DIR "/cases/hydrostatic.yaml",
                                     {"output.snapshot_every=0", "refinement.mode=dynamic", split});
-    sph::app::Runner r(comm, cfg, quiet());
+    sph::app::Runner<2> r(comm, cfg, quiet());
     r.initialise();
     EXPECT_NEAR(r.water_height(0.25), 0.5, 1e-9 * 0.5) << split;
   }

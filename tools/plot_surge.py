@@ -13,7 +13,7 @@ interpolation of all n2 = 1 points pooled (points at the same t* averaged).
 
 A run is labelled from its run.json: "<case>, <final_particles> particles"
 ("<initial> → <final> particles" and the refinement mode, epsilon and alpha
-when it split particles; initial = final - 3 * particles_split).
+when it split particles; initial = final - (2^D - 1) (particles_split - particles_merged)).
 """
 import argparse
 import csv

@@ -33,7 +33,10 @@ def run_label(d, info):
         return Path(d).name
     final = info.get("final_particles", "?")
     split = info.get("particles_split") or 0
-    count = f"{final - 3 * split} → {final}" if split and isinstance(final, int) else f"{final}"
+    merged = info.get("particles_merged") or 0
+    # A split adds 2^D - 1 particles, a merge removes as many.
+    k = 2 ** int((info.get("parameters") or {}).get("dimension", 2)) - 1
+    count = f"{final - k * (split - merged)} → {final}" if split and isinstance(final, int) else f"{final}"
     label = f"{info.get('case', Path(d).name)}, {count} particles"
     ref = (info.get("parameters") or {}).get("refinement") or {}
     if ref.get("mode", "none") != "none":
