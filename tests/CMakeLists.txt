@@ -245,6 +245,13 @@ add_test(NAME merge_level3_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURC
 set_tests_properties(merge_level3_counts PROPERTIES FIXTURES_REQUIRED "merge_level3_np1;merge_level3_np2"
                      LABELS "system;slow")
 
+# 3D physics: the tank at rest against the 2D criteria, the dam break
+# against Martin & Moyce and against the 2D run (tests/*_3d.sh).
+foreach(t tank_at_rest_3d dambreak_3d)
+  add_test(NAME ${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(${t} PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "slow;system")
+endforeach()
+
 # Merging in water at rest: every group merges back, no flow (tests/merge_tank.sh).
 add_test(NAME merge_tank COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/merge_tank.sh $<TARGET_FILE:splitsph>
                                  ${CMAKE_SOURCE_DIR})

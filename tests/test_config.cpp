@@ -188,3 +188,48 @@ TEST(Config, MergeKeys) {
   expect_error(kGood, {"refinement.merge.min_steps", "out of range"}, {"refinement.merge.min_steps=0"});
   expect_error(kGood, {"refinement.merge", "unknown"}, {"refinement.merge.enable=true"});
 }
+
+// 3D: every list key has three entries, blocks are box | sphere, water-height
+// probes are (x, y) pairs; 2D names and the rings layout are refused in 3D.
+TEST(Config, ThreeDimensionalCase) {
+  const char* k3 = R"(name: t3
+dimension: 3
+tank:
+  lower: [0, 0, 0]
+  upper: [2, 1, 2]
+  boundaries: {x_min: no_slip, x_max: free_slip, y_min: free_slip, y_max: free_slip, z_min: no_slip, z_max: open}
+gravity: [0, 0, -9.81]
+resolution:
+  dx: 0.1
+time:
+  end: 1.0
+blocks:
+  - shape: box
+    lower: [0, 0, 0]
+    upper: [1, 1, 1]
+  - shape: sphere
+    center: [1.5, 0.5, 1.5]
+    radius: 0.2
+output:
+  probes:
+    water_height: [[0.5, 0.5], [1.5, 0.25]]
+)";
+  const auto c = sph::parse_case(k3, "case.yaml", {});
+  EXPECT_EQ(c.dimension, 3);
+  ASSERT_EQ(c.boundary.size(), 3u);
+  EXPECT_EQ(c.boundary[2][1], sph::BoundaryType::Open);
+  EXPECT_EQ(c.blocks[1].shape, sph::BlockSpec::Shape::Circle);
+  EXPECT_EQ(c.blocks[1].layout, sph::BlockSpec::Layout::Lattice);  // the 3D default
+  ASSERT_EQ(c.output.water_height.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.output.water_height[1], 1.5);
+  EXPECT_DOUBLE_EQ(c.output.water_height_y[1], 0.25);
+  expect_error(k3, {"tank.lower"}, {"tank.lower=[0, 0]"});
+  expect_error(k3, {"gravity"}, {"gravity=[0, -9.81]"});
+  expect_error(k3, {"blocks.0.shape", "box or a sphere"}, {"blocks.0.shape=rectangle"});
+  expect_error(k3, {"blocks.1.layout", "2D layout"}, {"blocks.1.layout=rings"});
+  expect_error(k3, {"water_height", "[x, y]"}, {"output.probes.water_height=[0.5]"});
+  expect_error(k3, {"water_height", "outside the tank"}, {"output.probes.water_height=[[0.5, 1.5]]"});
+  expect_error(k3, {"z_max"}, {"tank.boundaries.z_max=periodic"});
+  expect_error(kGood, {"blocks.0.shape", "rectangle or a circle"}, {"blocks.0.shape=box"});
+  expect_error(kGood, {"dimension", "2 or 3"}, {"dimension=4"});
+}
