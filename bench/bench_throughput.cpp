@@ -2,7 +2,11 @@
 // split of step time between phases, and bytes of memory per particle,
 // against the bare loop (bench/bare_loop.hpp) of the same column run in the
 // same process, interleaved repeat by repeat.
-//   bench_throughput [--dx DX] [--steps N] [--threads T] [--repeat R] [--no-bare] [--bare-simd]
+//   bench_throughput [--dimension 2|3] [--dx DX] [--steps N] [--threads T] [--repeat R] [--no-bare]
+//                    [--bare-simd] [--case FILE] [--set key=value ...]
+// 2D: cases/dambreak.yaml, the bare loop on the 25 m square column at dx.
+// 3D: cases/dambreak_3d.yaml (the column 25 x 10 x 25 m), the 3D bare loop
+// on a cube of as many particles (n = round(cbrt(N))) at the same dx.
 // Prints one line per repeat and the medians. Not a test: never run by ctest.
 #include <sys/resource.h>
 
@@ -15,15 +19,17 @@
 
 #include "app/runner.hpp"
 #include "bench/bare_loop.hpp"
+#include "src/scene.hpp"
 
 int main(int argc, char** argv) {
   sph::mpi::Environment env(argc, argv);
   sph::mpi::Comm comm;
   double dx = 0.416667;
-  int steps = 200, threads = 1, repeat = 3;
-  std::string case_file = SPLITSPH_SOURCE_DIR "/cases/dambreak.yaml";
+  int steps = 200, threads = 1, repeat = 3, dimension = 2;
+  std::string case_file;
   CLI::App app{"splitsph throughput benchmark"};
-  app.add_option("--case", case_file);
+  app.add_option("--dimension", dimension, "2 or 3")->check(CLI::IsMember({2, 3}));
+  app.add_option("--case", case_file, "default cases/dambreak.yaml (2D) or cases/dambreak_3d.yaml (3D)");
   app.add_option("--dx", dx, "particle spacing [m] (0.416667: 3600 particles; 0.0520833: 230,400)");
   app.add_option("--steps", steps);
   app.add_option("--threads", threads);
@@ -34,7 +40,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   app.add_option("--set", sets, "extra case overrides key.path=value");
   CLI11_PARSE(app, argc, argv);
-  try {
+  if (case_file.empty())
+    case_file = SPLITSPH_SOURCE_DIR +
+                std::string(dimension == 3 ? "/cases/dambreak_3d.yaml" : "/cases/dambreak.yaml");
+  const auto bench = [&]<int Dim>() {
     std::vector<double> rates, bare_rates, ratios;
     for (int rep = 0; rep < repeat; ++rep) {
       sph::app::RunOptions opt;
@@ -45,7 +54,7 @@ int main(int argc, char** argv) {
                                   "time.max_steps=" + std::to_string(steps)};
       ov.insert(ov.end(), sets.begin(), sets.end());
       const auto cfg = sph::load_case(case_file, ov);
-      sph::app::Runner<2> r(comm, cfg, opt);
+      sph::app::Runner<Dim> r(comm, cfg, opt);
       r.initialise();
       const auto t0 = std::chrono::steady_clock::now();
       while (!r.finished()) r.step();
@@ -65,16 +74,19 @@ int main(int argc, char** argv) {
       }
       rates.push_back(rate);
       if (!no_bare && comm.size() == 1) {
-        // The bare loop on the unrefined column of the same spacing (the
-        // dam break's 25 m square), one thread, the same number of steps.
-        const int side = static_cast<int>(std::lround(25.0 / dx));
-        const auto b = bare::run(side, dx, steps);
+        // The bare loop on the unrefined column of the same spacing (2D:
+        // the dam break's 25 m square; 3D: a cube of as many particles as
+        // the unrefined 3D column), one thread, the same number of steps.
+        const int side = Dim == 2
+                             ? static_cast<int>(std::lround(25.0 / dx))
+                             : static_cast<int>(std::lround(std::cbrt(sph::estimate_particle_count(cfg))));
+        const auto b = Dim == 2 ? bare::run(side, dx, steps) : bare::run3d(side, dx, steps);
         bare_rates.push_back(b.rate);
         ratios.push_back(rate / b.rate);
         std::printf("bare loop: %zu particles  %.3g particle-steps/s  %.1f neighbours/particle  ratio %.3f\n",
                     b.particles, b.rate, b.pairs_per_particle, rate / b.rate);
         if (bare_simd) {
-          const auto v = bare::run(side, dx, steps, true);
+          const auto v = Dim == 2 ? bare::run(side, dx, steps, true) : bare::run3d(side, dx, steps, true);
           std::printf("bare loop, SIMD variant: %.3g particle-steps/s  %.3f x the scalar bare loop\n", v.rate,
                       v.rate / b.rate);
         }
@@ -109,6 +121,12 @@ int main(int argc, char** argv) {
         std::printf("median bare loop %.4g particle-steps/s; median ratio %.3f\n", median(bare_rates),
                     median(ratios));
     }
+  };
+  try {
+    if (dimension == 3)
+      bench.template operator()<3>();
+    else
+      bench.template operator()<2>();
   } catch (const std::exception& e) {
     if (comm.root()) std::fprintf(stderr, "bench_throughput: error: %s\n", e.what());
     return 2;

@@ -20,14 +20,15 @@
 #SBATCH --output=splitsph-scaling-%j.log
 
 MODE=${MODE:-strong}                     # weak | strong
+DIMENSION=${DIMENSION:-3}                # 2 (cases/dambreak.yaml) | 3 (cases/dambreak_3d.yaml)
 RANKS=${RANKS:-"1 2 4 8 16"}             # rank counts of the series
 REFINE=${REFINE:-both}                   # on | off | both
-DX=${DX:-0.0520833}                      # 230,400 particles per column (weak: per rank)
+DX=${DX:-}                               # default: 0.0520833 in 2D (230,400 particles per column), 0.3125 in 3D (204,800); weak: per rank
 STEPS=${STEPS:-50}                       # steps per run
 THREADS=${SLURM_CPUS_PER_TASK:-1}        # OpenMP threads per rank
 OUT=${OUT:-out/scaling}
 export OMP_PROC_BIND=close OMP_PLACES=cores
 
 cd "$SLURM_SUBMIT_DIR"
-bash bench/scaling.sh --mode "$MODE" --ranks "$RANKS" --refine "$REFINE" --dx "$DX" --steps "$STEPS" \
+bash bench/scaling.sh --mode "$MODE" --dimension "$DIMENSION" --ranks "$RANKS" --refine "$REFINE" ${DX:+--dx "$DX"} --steps "$STEPS" \
   --threads "$THREADS" --out "$OUT" --launcher "srun -n {np} --cpus-per-task=$THREADS --cpu-bind=cores"

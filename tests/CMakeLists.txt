@@ -136,6 +136,19 @@ foreach(other np2 np3 np4 threads2)
   endforeach()
 endforeach()
 
+# Coarsening in 3D: the coarse 3D dam break refined in a zone (random
+# rotations) and merged outside it, groups of 8 (586 splits and 62
+# merges in 800 steps, 1 across ranks on 2), 1 and 2 ranks bitwise; at least 20 merges.
+set(SPLITSPH_MERGE3D_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak_3d.yaml --quiet --set resolution.dx=1.666667
+    --set refinement.mode=dynamic --set refinement.pattern=random_rotation --set refinement.criterion=zone
+    --set "refinement.zones=[{lower: [10, 0, 0], upper: [25, 10, 25]}]" --set refinement.merge.enabled=true
+    --set refinement.merge.min_steps=50 --set time.max_steps=800 --set output.snapshot_every=100
+    --set output.diagnostics_every=50)
+invariance_series(merge3d SPLITSPH_MERGE3D_ARGS "" np1 np2)
+add_test(NAME merge3d_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/merge_checks.py 20
+                                     ${CMAKE_CURRENT_BINARY_DIR}/merge3d/np1 ${CMAKE_CURRENT_BINARY_DIR}/merge3d/np2)
+set_tests_properties(merge3d_counts PROPERTIES FIXTURES_REQUIRED "merge3d_np1;merge3d_np2" LABELS system)
+
 # One error discipline (tests/failure_exits.sh): a fault on rank 1 ends every
 # rank with its exit code (4 blow-up, 5 I/O) within 30 s; a signal to one rank
 # or the STOP file stops with a checkpoint (exit 3) that --restart continues.
@@ -251,6 +264,12 @@ foreach(t tank_at_rest_3d dambreak_3d)
   add_test(NAME ${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
   set_tests_properties(${t} PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "slow;system")
 endforeach()
+
+# The scaling tools in 3D at a tiny size (bench/scaling.sh weak and strong,
+# bench_partition on a 3D snapshot): they run and write what they promise.
+add_test(NAME scaling_smoke_3d COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scaling_smoke.sh ${CMAKE_SOURCE_DIR}
+                                        ${CMAKE_BINARY_DIR})
+set_tests_properties(scaling_smoke_3d PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "mpi;system")
 
 # Merging in water at rest: every group merges back, no flow (tests/merge_tank.sh).
 add_test(NAME merge_tank COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/merge_tank.sh $<TARGET_FILE:splitsph>

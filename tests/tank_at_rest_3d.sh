@@ -3,7 +3,7 @@
 # 9800 steps) against the 2D tank's criteria: after 0.5 s the largest speed
 # stays below 1% of sqrt(g H) at every diagnostics row, and at the end every
 # particle below the three surface layers has |p - rho0 g (H - z)| <= 2% of
-# rho0 g H (measured: 1.66e-2, speeds below 5.2e-5 sqrt(gH)); no wall crossing.
+# rho0 g H (measured: 1.66e-2, speeds below 5.4e-5 sqrt(gH)); no wall crossing.
 # Usage: tank_at_rest_3d.sh SPLITSPH SOURCE_DIR
 set -euo pipefail
 bin=$1

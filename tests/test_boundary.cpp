@@ -9,6 +9,7 @@
 // round), free-slip x free-slip; open and periodic sides make no ghost.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <map>
 #include <set>
@@ -198,5 +199,86 @@ TEST(PeriodicWrap, IntoTheHalfOpenBox) {
   x = V(-1e-17, 0.5);  // -tiny + L rounds to upper: taken as lower
   sph::wrap_periodic(x, w);
   EXPECT_EQ(x[0], 0.0);
+}
+}  // namespace
+
+// 3D: near a corner of three walls a particle has 7 ghosts (3 single
+// mirrors, 3 edge double mirrors, the corner triple mirror), each the
+// particle mirrored across its subset of walls, with distinct ids; in a
+// box of particles every ghost id is distinct.
+namespace {
+using V3 = sph::Vec<3>;
+sph::Walls<3> box3(BT x, BT y, BT z) {
+  sph::Walls<3> w;
+  w.lower = V3(0, 0, 0);
+  w.upper = V3(1, 0.5, 2);
+  w.type[0] = {x, x};
+  w.type[1] = {y, y};
+  w.type[2] = {z, BT::Open};
+  return w;
+}
+
+TEST(WallGhosts3D, CornerOfThreeWallsHasSevenGhosts) {
+  const auto e = eos();
+  const V3 g(0, 0, -9.81);
+  const auto w = box3(BT::NoSlip, BT::FreeSlip, BT::NoSlip);
+  sph::ParticleSet<3> ps;
+  ps.resize(1);
+  ps.x[0] = V3(0.99, 0.01, 0.02);  // near x_max, y_min, z_min
+  ps.v[0] = V3(1.5, -0.7, 0.3);
+  ps.id[0] = 4711;
+  ps.m[0] = 0.4;
+  ps.h[0] = 0.026;
+  ps.rho[0] = 1003;
+  ps.p[0] = e.pressure(ps.rho[0]);
+  ps.n_owned = 1;
+  sph::add_wall_ghosts(ps, w, 0.052, e, g);
+  ASSERT_EQ(ps.n_ghost(), 7u);
+  std::set<std::uint64_t> ids{ps.id[0]};
+  const double plane[3] = {1.0, 0.0, 0.0};
+  std::set<std::array<double, 3>> positions;
+  for (std::size_t k = 1; k < ps.size(); ++k) {
+    EXPECT_TRUE(ids.insert(ps.id[k]).second) << "ghost " << k;
+    EXPECT_EQ(ps.id[k] & sph::ids::kRealMask, 4711u);
+    // Each coordinate is either the particle's or its mirror 2 w - x; the
+    // velocity's normal components are reversed exactly where it is mirrored.
+    for (int d = 0; d < 3; ++d) {
+      const bool mirrored = ps.x[k][d] != ps.x[0][d];
+      if (mirrored) {
+        EXPECT_EQ(ps.x[k][d], 2 * plane[d] - ps.x[0][d]);
+      }
+      EXPECT_EQ(ps.v[k][d], mirrored ? -ps.v[0][d] : ps.v[0][d]);
+    }
+    positions.insert({ps.x[k][0], ps.x[k][1], ps.x[k][2]});
+    const double pg = ps.p[0] + ps.rho[0] * g.dot(ps.x[k] - ps.x[0]);
+    EXPECT_DOUBLE_EQ(ps.p[k], pg);
+  }
+  EXPECT_EQ(positions.size(), 7u);  // the 7 non-empty subsets of the 3 walls
+}
+
+TEST(WallGhosts3D, GhostsOfABoxHaveDistinctIds) {
+  const auto e = eos();
+  sph::ParticleSet<3> ps;
+  for (int i = 0; i < 50; ++i)
+    for (int j = 0; j < 25; ++j)
+      for (int k = 0; k < 20; ++k) {
+        const std::size_t n = ps.size();
+        ps.resize(n + 1);
+        ps.x[n] = V3((i + 0.5) * 0.02, (j + 0.5) * 0.02, (k + 0.5) * 0.02);
+        ps.id[n] = n;
+        ps.rho[n] = 1000;
+        ps.h[n] = 0.026;
+        ps.m[n] = 0.008;
+      }
+  ps.n_owned = ps.size();
+  sph::add_wall_ghosts(ps, box3(BT::NoSlip, BT::FreeSlip, BT::NoSlip), 0.052, e, V3(0, 0, -9.81));
+  // 3 layers within 0.052 of each of the 5 walls (z_max open): faces, edges
+  // (3 x 3 x length) and corners (27 each, 4 corners at the floor).
+  const std::size_t faces = 3 * (2 * 25 * 20 + 2 * 50 * 20 + 50 * 25);
+  const std::size_t edges = 9 * (4 * 20 + 2 * 50 + 2 * 25);
+  const std::size_t corners = 27 * 4;
+  EXPECT_EQ(ps.n_ghost(), faces + edges + corners);
+  std::set<std::uint64_t> ids(ps.id.begin(), ps.id.end());
+  EXPECT_EQ(ids.size(), ps.size());
 }
 }  // namespace

@@ -35,7 +35,8 @@ double allreduce(double x, MPI_Op op) {
 /// before it acts, so this is what the physics let through. (Checking the
 /// positions after a step could never fail: the guard has reflected every
 /// crossing by then.)
-double crossings_before_guard(const sph::app::Runner<2>& r) {
+template <int Dim>
+double crossings_before_guard(const sph::app::Runner<Dim>& r) {
   return allreduce(static_cast<double>(r.wall_crossings()), MPI_SUM);
 }
 
@@ -85,6 +86,51 @@ blocks:
   }
   // The shear layers interact: the test is not trivially a uniform drift.
   EXPECT_GT(ke_change, 1e-3 * scale);
+}
+
+// The same in 3D, periodic on all three axes (the images come from the
+// halo, on any number of ranks): two shear layers, 1000 particles, 150 steps.
+TEST(Physics, PeriodicBox3DConservesMomentumToRoundOff) {
+  const char* text = R"(name: periodic3d
+dimension: 3
+tank: {lower: [0, 0, 0], upper: [1, 1, 1], boundaries: {x_min: periodic, x_max: periodic, y_min: periodic, y_max: periodic, z_min: periodic, z_max: periodic}}
+gravity: [0, 0, 0]
+fluid: {sound_speed: 20, initial_pressure: zero}
+resolution: {dx: 0.1}
+viscosity: {alpha: 0.5, beta: 0.5}
+time: {end: 10, max_steps: 150}
+blocks:
+  - {shape: box, lower: [0, 0, 0], upper: [1, 1, 0.5], velocity: [1.0, 0.2, -0.3]}
+  - {shape: box, lower: [0, 0, 0.5], upper: [1, 1, 1], velocity: [-0.6, -0.5, 0.4]}
+)";
+  sph::mpi::Comm comm;
+  const auto cfg = sph::parse_case(text, "periodic3d.yaml", {});
+  sph::app::Runner<3> r(comm, cfg, quiet());
+  r.initialise();
+  auto momentum = [&](double& mv_abs) {
+    double p[4] = {0, 0, 0, 0};
+    const auto& ps = r.particles();
+    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+      for (int d = 0; d < 3; ++d) p[d] += ps.m[i] * ps.v[i][d];
+      p[3] += ps.m[i] * ps.v[i].norm();
+    }
+    MPI_Allreduce(MPI_IN_PLACE, p, 4, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+    mv_abs = p[3];
+    return std::array<double, 3>{p[0], p[1], p[2]};
+  };
+  double scale = 0;
+  const auto p0 = momentum(scale);
+  double ke_change = 0;
+  for (int s = 0; s < 150; ++s) {
+    r.step();
+    double sc = 0;
+    const auto p = momentum(sc);
+    for (int d = 0; d < 3; ++d)
+      ASSERT_LT(std::abs(p[d] - p0[d]), 1e-12 * scale) << "step " << s << " axis " << d;
+    ke_change = std::max(ke_change, std::abs(sc - scale));
+  }
+  EXPECT_GT(ke_change, 1e-3 * scale);
+  EXPECT_EQ(crossings_before_guard(r), 0.0);
 }
 
 // After settling (alpha = 0.5, see cases/hydrostatic.yaml) the pressure of
