@@ -135,6 +135,9 @@ foreach(other np2 np3 np4 threads2)
                          FIXTURES_REQUIRED "ranks3d_np1;ranks3d_${other}" LABELS system)
   endforeach()
 endforeach()
+add_test(NAME tools_3d COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools_3d.sh ${CMAKE_SOURCE_DIR}
+                               ${CMAKE_CURRENT_BINARY_DIR}/ranks3d/np1)
+set_tests_properties(tools_3d PROPERTIES FIXTURES_REQUIRED ranks3d_np1 LABELS system)
 
 # Coarsening in 3D: the coarse 3D dam break refined in a zone (random
 # rotations) and merged outside it, groups of 8 (586 splits and 62

@@ -11,6 +11,9 @@ an original particle is drawn 0.78 dx wide, and the daughters of a split with
     /usr/bin/python3 tools/plot_particles.py out/dambreak/snapshots/snapshot_00000{1,3}.h5 \\
         -o particles.png --color level [--xlim 0 150 --ylim 0 30] [--cols 2]
 
+3D snapshots are projected onto a plane (--plane xz, the default, xy or yz),
+the particles nearest to the viewer drawn last.
+
 Colours: speed |v| [m/s], level (0 = original size, k = split k times),
 pressure [Pa], density [kg/m^3]. Particles whose kind is not 0 (walls, ghosts;
 only written when asked) are drawn grey.
@@ -40,7 +43,7 @@ def fail(msg):
     sys.exit(f"{PROG}: error: {msg}")
 
 
-def load(path, field):
+def load(path, field, plane="xz"):
     p = Path(path)
     f = runinfo.open_hdf5(p, fail)
 
@@ -53,8 +56,17 @@ def load(path, field):
             if name not in g:
                 fail(f"{p}: no dataset /particles/{name}")
         x = np.asarray(g["position"][...], dtype=float)
-        if x.ndim != 2 or x.shape[1] != 2:
-            fail(f"{p}: /particles/position has shape {x.shape}; only 2D snapshots are plotted")
+        if x.ndim != 2 or x.shape[1] not in (2, 3):
+            fail(f"{p}: /particles/position has shape {x.shape}; expected N x 2 or N x 3")
+        dim = x.shape[1]
+        if dim == 3:
+            # 3D: the projection onto the plane of `plane` (default x-z, the
+            # vertical plane of the 3D cases), nearest to the viewer drawn last.
+            a, b = "xyz".index(plane[0]), "xyz".index(plane[1])
+            depth = 3 - a - b
+            order = np.argsort(-x[:, depth], kind="stable")
+        else:
+            a, b, order = 0, 1, np.arange(len(x))
         h = np.asarray(g["smoothing_length"][...], dtype=float)
         if field == "speed":
             c = np.linalg.norm(np.asarray(g["velocity"][...], dtype=float), axis=1)
@@ -65,7 +77,8 @@ def load(path, field):
         step = int(f.attrs["step"]) if "step" in f.attrs else None
     if not (len(h) == len(c) == len(kind) == len(x)):
         fail(f"{p}: datasets of different lengths")
-    return {"path": p, "x": x, "h": h, "c": c, "fluid": kind == 0, "time": time, "step": step}
+    x, h, c, kind = x[order][:, [a, b]], h[order], c[order], kind[order]
+    return {"path": p, "x": x, "h": h, "c": c, "fluid": kind == 0, "time": time, "step": step, "dim": dim}
 
 
 def main():
@@ -74,6 +87,8 @@ def main():
     ap.add_argument("-o", "--output", required=True, metavar="PNG")
     ap.add_argument("--color", choices=sorted(FIELDS), default="speed", help="field that colours the particles")
     ap.add_argument("--cols", type=int, default=None, help="panels per row (default: up to 3)")
+    ap.add_argument("--plane", choices=["xz", "xy", "yz"], default="xz",
+                    help="3D snapshots: the plane they are projected onto (default xz)")
     ap.add_argument("--xlim", nargs=2, type=float, metavar=("MIN", "MAX"), help="default: all particles")
     ap.add_argument("--ylim", nargs=2, type=float, metavar=("MIN", "MAX"), help="default: all particles")
     ap.add_argument("--vmin", type=float, help="colour scale minimum (default: over all snapshots)")
@@ -89,7 +104,7 @@ def main():
     if args.size <= 0:
         ap.error("--size must be > 0")
 
-    snaps = [load(s, args.color) for s in args.snapshots]
+    snaps = [load(s, args.color, args.plane) for s in args.snapshots]
 
     allx = np.concatenate([s["x"] for s in snaps])
     allh = np.concatenate([s["h"] for s in snaps])
@@ -135,8 +150,8 @@ def main():
         ax.set_aspect("equal")
         step = f", step {s['step']}" if s["step"] is not None else ""
         ax.set_title(f"t = {s['time']:.3f} s{step}, {int(f.sum())} particles", fontsize=9)
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
+        ax.set_xlabel(f"{'x' if s['dim'] == 2 else args.plane[0]} [m]")
+        ax.set_ylabel(f"{'y' if s['dim'] == 2 else args.plane[1]} [m]")
     for ax in axes.flat[n:]:
         ax.set_visible(False)
     cb = fig.colorbar(scatters[0][1], ax=axes[:, -1].tolist() if cols > 1 else axes.ravel().tolist(),

@@ -4,12 +4,12 @@
 Reads each run's probes/points.csv (written when the case lists
 output.probes.points: columns `time`, then per probe `<name>_p, <name>_vx,
 <name>_vy, <name>_n`) and draws one panel per probe with the runs overlaid:
-pressure by default, or a velocity component (--field vx|vy). Rows where a
+pressure by default, or a velocity component (--field vx|vy|vz; vz in 3D). Rows where a
 probe's support held no fluid particle (`<name>_n` = 0, written as p = v = 0)
 are left as gaps, so "no water here" does not read as "zero pressure".
 
     /usr/bin/python3 tools/plot_probes.py out/reference /tmp/ref_fine -o probes.png \\
-        [--probes floor,wall] [--field p|vx|vy] [--labels coarse fine] [--tmax 2]
+        [--probes floor,wall] [--field p|vx|vy|vz] [--labels coarse fine] [--tmax 2]
 
 A run is labelled from its run.json ("<case>, <final_particles> particles";
 "<initial> → <final>" and the refinement mode, epsilon and alpha when it split
@@ -29,8 +29,10 @@ import runinfo  # noqa: E402
 from runinfo import read_run_json, run_label  # noqa: E402
 
 PROG = "plot_probes"
-FIELDS = {"p": ("pressure", "p [Pa]"), "vx": ("velocity x", "v_x [m/s]"), "vy": ("velocity y", "v_y [m/s]")}
-SUFFIXES = ["_p", "_vx", "_vy", "_n"]
+FIELDS = {"p": ("pressure", "p [Pa]"), "vx": ("velocity x", "v_x [m/s]"), "vy": ("velocity y", "v_y [m/s]"),
+          "vz": ("velocity z", "v_z [m/s]")}
+SUFFIXES_2D = ["_p", "_vx", "_vy", "_n"]
+SUFFIXES_3D = ["_p", "_vx", "_vy", "_vz", "_n"]
 
 
 def fail(msg):
@@ -45,8 +47,10 @@ def load_run(run_dir):
         fail(f"{path}: missing (does the case list output.probes.points?)")
     with path.open(newline="") as f:
         header = [c.strip() for c in next(csv.reader(f), [])]
+    # 3D files have <name>_vz before <name>_n.
+    SUFFIXES = SUFFIXES_3D if len(header) > 4 and header[4].endswith("_vz") else SUFFIXES_2D
     if not header or header[0] != "time" or (len(header) - 1) % len(SUFFIXES) != 0 or len(header) < 5:
-        fail(f"{path}: expected columns time,<name>_p,<name>_vx,<name>_vy,<name>_n,..., got {header}")
+        fail(f"{path}: expected columns time,<name>_p,<name>_vx,<name>_vy[,<name>_vz],<name>_n,..., got {header}")
     names = []
     for k in range(1, len(header), len(SUFFIXES)):
         group = header[k:k + len(SUFFIXES)]
@@ -65,7 +69,7 @@ def load_run(run_dir):
     probes = {}
     for i, name in enumerate(names):
         c = 1 + len(SUFFIXES) * i
-        probes[name] = {"p": data[:, c], "vx": data[:, c + 1], "vy": data[:, c + 2], "n": data[:, c + 3]}
+        probes[name] = {s[1:]: data[:, c + k] for k, s in enumerate(SUFFIXES)}
     return data[:, 0], probes, read_run_json(d, PROG)
 
 
@@ -113,6 +117,8 @@ def main():
         for k, (label, t, probes) in enumerate(runs):
             if name not in probes:
                 continue
+            if args.field not in probes[name]:
+                fail(f"--field {args.field}: run '{label}' has no {name}_{args.field} (vz is 3D only)")
             y = np.where(probes[name]["n"] > 0, probes[name][args.field], np.nan)
             ax.plot(t, y, lw=1.2, color=colours[k % len(colours)], label=label)
         ax.set_title(name, fontsize=10)

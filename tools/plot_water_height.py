@@ -3,12 +3,14 @@
 
 Reads each run's probes/water_height.csv (written when the case lists
 output.probes.water_height: columns `time`, then one per probe position named
-`H_at_x=<x>`) and draws one panel per probe position with the runs overlaid,
+`H_at_x=<x>`, in 3D `H_at_x=<x>_y=<y>`) and draws one panel per probe
+position with the runs overlaid,
 so that runs at different resolutions compare directly (the paper's drop
 splash, Fig. 5).
 
     /usr/bin/python3 tools/plot_water_height.py out/dropsplash /tmp/ds_fine -o height.png \\
         [--labels unrefined "fully refined"] [--probes 0 6.25] [--tmax 10]
+    (3D: --probes 0,0 4,0: x,y pairs)
 
 A run is labelled from its run.json ("<case>, <final_particles> particles";
 "<initial> → <final>" and the refinement mode, epsilon and alpha when it split
@@ -52,9 +54,9 @@ def load_run(run_dir):
         if not col.startswith(PREFIX):
             fail(f"{path}: column '{col}' is not named {PREFIX}<x>")
         try:
-            xs.append(float(col[len(PREFIX):]))
+            xs.append(parse_position(col[len(PREFIX):].replace("_y=", ",")))
         except ValueError:
-            fail(f"{path}: column '{col}': '{col[len(PREFIX):]}' is not a number")
+            fail(f"{path}: column '{col}': '{col[len(PREFIX):]}' is not a position (x, or x_y=y in 3D)")
     try:
         data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     except ValueError as e:
@@ -67,9 +69,21 @@ def load_run(run_dir):
     return data[:, 0], {x: data[:, k + 1] for k, x in enumerate(xs)}, info
 
 
+def parse_position(text):
+    """'x' (2D) or 'x,y' (3D) as a tuple of floats; ValueError otherwise."""
+    v = tuple(float(c) for c in text.split(","))
+    if len(v) not in (1, 2):
+        raise ValueError(text)
+    return v
+
+
+def name(x):
+    return f"x = {x[0]:g} m" if len(x) == 1 else f"(x, y) = ({x[0]:g}, {x[1]:g}) m"
+
+
 def find(xs, x):
     for k in xs:
-        if math.isclose(k, x, rel_tol=1e-9, abs_tol=1e-9):
+        if len(k) == len(x) and all(math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-9) for a, b in zip(k, x)):
             return k
     return None
 
@@ -79,8 +93,8 @@ def main():
     ap.add_argument("runs", nargs="+", metavar="RUN_DIR", help="output folder of a run (with probes/water_height.csv)")
     ap.add_argument("-o", "--output", required=True, metavar="PNG", help="figure to write")
     ap.add_argument("--labels", nargs="+", metavar="LABEL", help="one legend label per run (default from run.json)")
-    ap.add_argument("--probes", nargs="+", type=float, metavar="X",
-                    help="probe positions to plot [m] (default: every position of any run)")
+    ap.add_argument("--probes", nargs="+", metavar="X[,Y]",
+                    help="probe positions to plot [m]: x, in 3D x,y (default: every position of any run)")
     ap.add_argument("--tmax", type=float, default=None, help="end of the time axis [s]")
     ap.add_argument("--cols", type=int, default=None, help="panels per row (default: up to 2)")
     ap.add_argument("--title", default="Water height at the probes")
@@ -90,6 +104,11 @@ def main():
     if args.cols is not None and args.cols < 1:
         ap.error("--cols must be >= 1")
 
+    if args.probes:
+        try:
+            args.probes = [parse_position(p) for p in args.probes]
+        except ValueError as e:
+            ap.error(f"--probes: '{e}' is not x or x,y")
     runs = []
     for i, r in enumerate(args.runs):
         t, h, info = load_run(r)
@@ -103,8 +122,8 @@ def main():
     if args.probes:
         missing = [x for x in args.probes if find(positions, x) is None]
         if missing:
-            fail(f"--probes: no run has a probe at x = {', '.join(f'{x:g}' for x in missing)} "
-                 f"(have {', '.join(f'{x:g}' for x in sorted(positions))})")
+            fail(f"--probes: no run has a probe at {'; '.join(name(x) for x in missing)} "
+                 f"(have {'; '.join(name(x) for x in sorted(positions))})")
         positions = [find(positions, x) for x in args.probes]
     else:
         positions.sort()
@@ -120,7 +139,7 @@ def main():
             key = find(h, x)
             if key is not None:
                 ax.plot(t, h[key], lw=1.5, color=colours[k % len(colours)], label=label)
-        ax.set_title(f"x = {x:g} m", fontsize=10)
+        ax.set_title(name(x), fontsize=10)
         ax.set_ylabel("H [m]")
         ax.grid(alpha=0.3)
         if args.tmax is not None:
