@@ -263,10 +263,12 @@ set_tests_properties(merge_level3_counts PROPERTIES FIXTURES_REQUIRED "merge_lev
 
 # 3D physics: the tank at rest against the 2D criteria, the dam break
 # against Martin & Moyce and against the 2D run (tests/*_3d.sh).
-foreach(t tank_at_rest_3d dambreak_3d)
-  add_test(NAME ${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${t}.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
-  set_tests_properties(${t} PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "slow;system")
-endforeach()
+add_test(NAME tank_at_rest_3d COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tank_at_rest.sh $<TARGET_FILE:splitsph>
+                                      ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/cases/tank_at_rest_3d.yaml 9000)
+add_test(NAME dambreak_3d COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dambreak_3d.sh $<TARGET_FILE:splitsph>
+                                  ${CMAKE_SOURCE_DIR})
+set_tests_properties(tank_at_rest_3d dambreak_3d PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                     LABELS "slow;system")
 
 # The scaling tools in 3D at a tiny size (bench/scaling.sh weak and strong,
 # bench_partition on a 3D snapshot): they run and write what they promise.
@@ -293,6 +295,6 @@ set_tests_properties(merge_level2_counts PROPERTIES FIXTURES_REQUIRED "merge_lev
                      LABELS system)
 
 # The tank at rest for 100,000 steps (README "Hard cases").
-add_test(NAME tank_at_rest_long COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tank_at_rest_long.sh $<TARGET_FILE:splitsph>
-                                        ${CMAKE_SOURCE_DIR})
+add_test(NAME tank_at_rest_long COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tank_at_rest.sh $<TARGET_FILE:splitsph>
+                                        ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/cases/tank_at_rest_long.yaml 100000)
 set_tests_properties(tank_at_rest_long PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "slow;system")
