@@ -87,7 +87,9 @@ double mem_available() {
 /// copies and buffers of a multi-rank run), the block map and block costs
 /// (every rank holds all of them), and a fixed base (libraries: 27 MB RSS
 /// measured for 900 particles).
-constexpr double kBytesPerParticle = 400;
+/// In 3D 580: 395 B measured as the slope between the 3D dam break at 50,000
+/// and 204,800 particles on one rank, rounded up by the same ~45%.
+constexpr double kBytesPerParticle2D = 400, kBytesPerParticle3D = 580;
 constexpr double kBytesPerBlock = 24;
 constexpr double kBaseBytes = 64.0 * 1024 * 1024;
 
@@ -96,6 +98,7 @@ constexpr double kBaseBytes = 64.0 * 1024 * 1024;
 /// its ranks. Collective: the ranks agree on the smallest memory available.
 void check_memory(const mpi::Comm& comm, const CaseConfig& cfg, double blocks) {
   const double particles = estimate_particle_count(cfg);
+  const double kBytesPerParticle = cfg.dimension == 3 ? kBytesPerParticle3D : kBytesPerParticle2D;
   const double need = kBaseBytes + particles / comm.size() * kBytesPerParticle + blocks * kBytesPerBlock;
   double have = cfg.max_memory_per_rank;
   const char* source = "run.max_memory_per_rank";
