@@ -20,20 +20,12 @@ common=(--quiet --set refinement.mode=dynamic --set refinement.criterion=zone --
 "$bin" run "$src/cases/hydrostatic.yaml" "${common[@]}" --out "$out" --set time.end=1.5 \
   --set "refinement.zones=[{lower: [2, 2], upper: [3, 3]}]" --restart latest
 /usr/bin/python3 - "$out" <<'PY'
-import csv, json, math, sys
+import json, sys
 out = sys.argv[1]
 run = json.load(open(f"{out}/run.json"))
 split, merged, final = run["particles_split"], run["particles_merged"], run["final_particles"]
 print(f"merge_tank: {split} split, {merged} merged, {final} particles at the end")
 if split < 500 or merged != split or final != 1600:
     sys.exit("FAIL: every split group must merge back to the original 1600 particles")
-lim = 0.01 * math.sqrt(9.81 * 0.5)
-worst = 0.0
-with open(f"{out}/diagnostics.csv") as f:
-    for row in csv.DictReader(f):
-        if float(row["time"]) > 0.5:
-            worst = max(worst, float(row["max_speed"]))
-print(f"merge_tank: largest speed after the restart {worst / math.sqrt(9.81 * 0.5):.3g} sqrt(gH)")
-if worst >= lim:
-    sys.exit(f"FAIL: largest speed {worst} m/s >= 1% of sqrt(gH) = {lim} m/s")
 PY
+/usr/bin/python3 "$src/tests/max_speed_check.py" "$out" 0.5 "merge_tank (after the restart)"

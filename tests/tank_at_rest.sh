@@ -16,21 +16,13 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 "$bin" run "$case_file" --quiet --threads 2 --out "$out"
 /usr/bin/python3 - "$out" "$min_steps" <<'PY'
-import csv, json, math, sys
+import json, sys
 out, min_steps = sys.argv[1], int(sys.argv[2])
 run = json.load(open(f"{out}/run.json"))
-name = run["case"]
 assert run["steps"] >= min_steps, f"only {run['steps']} steps"
 assert run["wall_crossings"] == 0, run["wall_crossings"]
-lim = 0.01 * math.sqrt(9.81 * 0.5)
-worst = 0.0
-with open(f"{out}/diagnostics.csv") as f:
-    for row in csv.DictReader(f):
-        if float(row["time"]) > 0.5:
-            worst = max(worst, float(row["max_speed"]))
-print(f"{name}: {run['steps']} steps, largest speed after 0.5 s {worst / math.sqrt(9.81 * 0.5):.3g} sqrt(gH)")
-if worst >= lim:
-    sys.exit(f"FAIL: largest speed {worst} m/s >= 1% of sqrt(gH) = {lim} m/s")
+print(f"{run['case']}: {run['steps']} steps")
 PY
+/usr/bin/python3 "$src/tests/max_speed_check.py" "$out" 0.5 "$(basename "$case_file" .yaml)"
 last=$(ls "$out"/snapshots/snapshot_*.h5 | tail -1)
 /usr/bin/python3 "$src/tools/check_hydrostatic.py" "$last" --fail-above 0.02

@@ -27,6 +27,7 @@
 #include "src/case_params.hpp"
 #include "src/kernel.hpp"
 #include "src/refine/refine.hpp"
+#include "tests/neumaier_sum.hpp"
 #include "tests/test_eos.hpp"
 
 namespace {
@@ -39,16 +40,7 @@ namespace rf = sph::refine;
 constexpr double kDx = 0.05;
 constexpr double kHOverDx = 1.3;
 
-/// Neumaier compensated sum.
-struct Sum {
-  double s = 0, c = 0;
-  void add(double x) {
-    const double t = s + x;
-    c += std::abs(s) >= std::abs(x) ? (s - t) + x : (x - t) + s;
-    s = t;
-  }
-  double value() const { return s + c; }
-};
+using sph::testing::Sum;  // Neumaier (tests/neumaier_sum.hpp)
 
 struct Totals {
   double mass, px, py, ke, L;  // L about `about`

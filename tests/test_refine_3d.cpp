@@ -20,6 +20,7 @@
 #include "src/cell_list.hpp"
 #include "src/refine/merge.hpp"
 #include "src/refine/refine.hpp"
+#include "tests/neumaier_sum.hpp"
 #include "tests/test_eos.hpp"
 
 namespace {
@@ -32,15 +33,7 @@ namespace rf = sph::refine;
 constexpr double kDx = 0.05;
 constexpr double kHOverDx = 1.3;
 
-struct Sum {  // Neumaier
-  double s = 0, c = 0;
-  void add(double x) {
-    const double t = s + x;
-    c += std::abs(s) >= std::abs(x) ? (s - t) + x : (x - t) + s;
-    s = t;
-  }
-  double value() const { return s + c; }
-};
+using sph::testing::Sum;  // Neumaier (tests/neumaier_sum.hpp)
 
 struct Totals {
   double mass, ke, scale_p, scale_L;
