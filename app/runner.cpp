@@ -303,10 +303,10 @@ void Runner<D>::open_outputs(bool append) {
           std::vector<std::string>{"time", "t_sqrt_g_over_H0", "Z", "Z_over_Z0"}, mode, 100);
     if (!cfg_.output.water_height.empty()) {
       std::vector<std::string> cols{"time"};
-      for (std::size_t k = 0; k < cfg_.output.water_height.size(); ++k) {
+      for (const auto& at : cfg_.output.water_height) {
         std::ostringstream s;
-        s << "H_at_x=" << cfg_.output.water_height[k];
-        if constexpr (Dim == 3) s << "_y=" << cfg_.output.water_height_y[k];
+        s << "H_at_x=" << at[0];
+        if constexpr (Dim == 3) s << "_y=" << at[1];
         cols.push_back(s.str());
       }
       io_->height =
@@ -761,9 +761,8 @@ void Runner<D>::write_probes() {
   }
   if (!cfg_.output.water_height.empty()) {
     std::vector<double> row{time_};
-    for (std::size_t k = 0; k < cfg_.output.water_height.size(); ++k)
-      row.push_back(
-          water_height(cfg_.output.water_height[k], Dim == 3 ? cfg_.output.water_height_y[k] : 0.0));
+    for (const auto& at : cfg_.output.water_height)
+      row.push_back(water_height(at[0], Dim == 3 ? at[1] : 0.0));
     if (io_->height) io_->height->row(row);
   }
   if (!cfg_.output.points.empty()) {

@@ -554,9 +554,8 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
         for (std::size_t a = 0; a < xy.size(); ++a)
           if (xy[a] < c.lower[a] || xy[a] > c.upper[a])
             p.fail(wh[i], "output.probes.water_height", "probe outside the tank");
-        O.water_height.push_back(xy[0]);
+        O.water_height.push_back(xy);
         if (D == 3) {
-          O.water_height_y.push_back(xy[1]);
           YAML::Node pair(YAML::NodeType::Sequence);
           pair.push_back(xy[0] / Ls);
           pair.push_back(xy[1] / Ls);

@@ -127,10 +127,9 @@ struct CaseConfig {
     double progress_interval = 1;  ///< wall seconds between progress lines
     bool surge_front = false;
     double surge_origin = 0, surge_Z0 = 1, surge_H0 = 1;
-    std::vector<double> water_height;    ///< probe x positions [m]
-    std::vector<double> water_height_y;  ///< 3D: probe y positions [m] (one per x)
-    std::vector<PointProbeSpec> points;  ///< point probes, in the order of the case
-    int probes_every = 1;                ///< steps between rows of the probes/*.csv files
+    std::vector<std::vector<double>> water_height;  ///< probe positions [m]: {x} in 2D, {x, y} in 3D
+    std::vector<PointProbeSpec> points;             ///< point probes, in the order of the case
+    int probes_every = 1;                           ///< steps between rows of the probes/*.csv files
   } output;
 
   struct Decomposition {

@@ -221,8 +221,8 @@ output:
   EXPECT_EQ(c.blocks[1].shape, sph::BlockSpec::Shape::Circle);
   EXPECT_EQ(c.blocks[1].layout, sph::BlockSpec::Layout::Lattice);  // the 3D default
   ASSERT_EQ(c.output.water_height.size(), 2u);
-  EXPECT_DOUBLE_EQ(c.output.water_height[1], 1.5);
-  EXPECT_DOUBLE_EQ(c.output.water_height_y[1], 0.25);
+  EXPECT_DOUBLE_EQ(c.output.water_height[1][0], 1.5);
+  EXPECT_DOUBLE_EQ(c.output.water_height[1][1], 0.25);
   expect_error(k3, {"tank.lower"}, {"tank.lower=[0, 0]"});
   expect_error(k3, {"gravity"}, {"gravity=[0, -9.81]"});
   expect_error(k3, {"blocks.0.shape", "box or a sphere"}, {"blocks.0.shape=rectangle"});
