@@ -81,15 +81,15 @@ double mem_available() {
 
 /// Memory a run needs per rank, estimated before anything is allocated:
 /// kBytesPerParticle per particle (the owned particle's fields, its share of
-/// halo and wall-ghost copies, cell list, message and output buffers; 276 B
+/// halo and wall-ghost copies, cell list, message and output buffers; 170 B
 /// measured as the slope of max_rss_bytes_per_rank between the dam break at
 /// 57,600 and 230,400 particles on one rank, rounded up by ~45% for the
 /// copies and buffers of a multi-rank run), the block map and block costs
-/// (every rank holds all of them), and a fixed base (libraries: 27 MB RSS
-/// measured for 900 particles).
-/// In 3D 580: 395 B measured as the slope between the 3D dam break at 50,000
+/// (every rank holds all of them), and a fixed base (libraries: 29 MB RSS
+/// measured for 2500 particles).
+/// In 3D 410: 279 B measured as the slope between the 3D dam break at 50,000
 /// and 204,800 particles on one rank, rounded up by the same ~45%.
-constexpr double kBytesPerParticle2D = 400, kBytesPerParticle3D = 580;
+constexpr double kBytesPerParticle2D = 250, kBytesPerParticle3D = 410;
 constexpr double kBytesPerBlock = 24;
 constexpr double kBaseBytes = 64.0 * 1024 * 1024;
 
@@ -245,6 +245,7 @@ void Runner<D>::initialise() {
   update_cell_size();
   evaluate();  // a^0, drho^0 and the first dt
   ps_.drop_copies();
+  sort_owned();  // from the scene's order (a restart keeps the checkpoint's)
   dt_ = dt_next_;
   next_snapshot_ = 0;
   imbalance_ = decomp_->imbalance(ps_);
@@ -389,6 +390,16 @@ void Runner<D>::evaluate() {
 }
 
 template <int D>
+void Runner<D>::sort_owned() {
+  ScopedTimer t(times_.neighbour);
+  cells_.consume_order(ps_.n_owned, [&](std::vector<std::uint32_t>& perm) {
+    if (perm.size() != ps_.n_owned)
+      throw std::logic_error("sort_owned: the cell list does not hold every owned particle");
+    ps_.permute_owned(perm);
+  });
+}
+
+template <int D>
 void Runner<D>::step() {
   // Land exactly on output times and on the end time.
   const double dt = std::min(dt_, next_stop() - time_);
@@ -420,6 +431,7 @@ void Runner<D>::step() {
   }
   evaluate();  // halo exchange, wall ghosts, cell list, pair loop, global dt
   ps_.drop_copies();
+  if ((step_ + 1) % kSortEvery == 0) sort_owned();
   {
     ScopedTimer t(times_.integration);
     Integrator<Dim>::kick(ps_, dt, eos_);  // v^{n+1}, rho^{n+1}

@@ -109,6 +109,16 @@ class Runner {
   /// The phases' seconds go to the given counters (nullptr: the caller's).
   void gather_neighbours(double halo_range, unsigned uses, double* halo_seconds, double* cell_seconds);
   void evaluate();  ///< gather_neighbours, pair loop; sets dt_next_
+  /// Stores the owned particles in the (cell, id) order of the last
+  /// evaluation's cell list (after drop_copies): the pair loop reads the
+  /// fields through that order, so neighbours lie close in memory. At the
+  /// start of a run and every kSortEvery steps (a step's order drifts little;
+  /// a sort costs about as much as 5 % of a step). The results do not
+  /// depend on the storage order (the sums run in (cell, id) order); the
+  /// diagnostics' sums do to round-off, and a restart keeps the order of the
+  /// checkpoint, so it continues them to the bit.
+  void sort_owned();
+  static constexpr std::uint64_t kSortEvery = 16;
   /// The cell list's cell size from the global smallest and largest h of the
   /// owned particles (CellList::default_cell_size): the same on every rank
   /// and after a restart. Called whenever h can have changed.

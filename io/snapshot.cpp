@@ -57,6 +57,12 @@ void check_components(const FieldInfo& info) {
                 std::to_string(FieldElement<T>::components));
 }
 
+/// A field of an element type files do not hold (the float cost): it may
+/// not be asked for by a snapshot or checkpoint use.
+[[noreturn]] void no_file_type(const FieldInfo& info) {
+  throw Error("sph::io: field '" + std::string(info.name) + "' has an element type files do not hold");
+}
+
 }  // namespace
 
 template <int Dim>
@@ -66,8 +72,11 @@ std::vector<FieldDataset> particle_datasets(unsigned uses_mask) {
   ParticleSet<Dim>::visit(empty, [&]<class T>(const FieldInfo& info, const std::vector<T>&) {
     if ((info.uses & uses_mask) == 0) return;
     using S = typename FieldElement<T>::Scalar;
-    r.push_back({std::string(info.name), FieldElement<T>::components, element_type_of<S>(),
-                 (info.uses & kOptional) != 0});
+    if constexpr (!Element<S>)
+      no_file_type(info);
+    else
+      r.push_back({std::string(info.name), FieldElement<T>::components, element_type_of<S>(),
+                   (info.uses & kOptional) != 0});
   });
   return r;
 }
@@ -78,12 +87,16 @@ void write_particle_fields(const Location& loc, const mpi::Comm& comm, const Par
   const Slab slab = exscan_slab(comm, set.n_owned);
   ParticleSet<Dim>::visit(set, [&]<class T>(const FieldInfo& info, const std::vector<T>& field) {
     if ((info.uses & uses_mask) == 0) return;
-    check_components<T>(info);
-    constexpr std::size_t k = FieldElement<T>::components;
-    // A field shorter than n_owned is a broken set: write_rows reports the
-    // size mismatch on every rank.
-    const auto values = scalars(field).first(std::min(field.size(), set.n_owned) * k);
-    write_rows(loc, comm, info.name, slab, values, k);
+    if constexpr (!Element<typename FieldElement<T>::Scalar>) {
+      no_file_type(info);
+    } else {
+      check_components<T>(info);
+      constexpr std::size_t k = FieldElement<T>::components;
+      // A field shorter than n_owned is a broken set: write_rows reports the
+      // size mismatch on every rank.
+      const auto values = scalars(field).first(std::min(field.size(), set.n_owned) * k);
+      write_rows(loc, comm, info.name, slab, values, k);
+    }
   });
 }
 
@@ -101,9 +114,11 @@ void read_particle_fields(const Location& loc, const mpi::Comm& comm, ParticleSe
       std::fill(field.begin(), field.end(), zero<T>());
       return;
     }
+    if constexpr (!Element<typename FieldElement<T>::Scalar>) no_file_type(info);
     check_components<T>(info);
-    const std::uint64_t stored =
-        read_rows(loc, comm, info.name, begin, end, scalars(field), FieldElement<T>::components);
+    std::uint64_t stored = 0;
+    if constexpr (Element<typename FieldElement<T>::Scalar>)
+      stored = read_rows(loc, comm, info.name, begin, end, scalars(field), FieldElement<T>::components);
     if (!rows) {
       rows = stored;
       rows_from = loc.child_path(info.name);
@@ -215,13 +230,24 @@ XdmfWriter::XdmfWriter(std::string path) : path_(std::move(path)) {
 
 void XdmfWriter::grow_index(std::uint64_t rows) {
   const std::uint64_t n = std::max({rows, 2 * index_rows_, std::uint64_t{1024}});
-  std::vector<std::uint64_t> index(n);
-  for (std::uint64_t i = 0; i < n; ++i) index[i] = i;
   const mpi::Comm self(MPI_COMM_SELF);
   const std::string tmp = index_path_ + ".tmp";
   {
+    // 0 .. n-1, written in pieces of 64 Ki rows: the index grows with the
+    // largest snapshot, its buffer need not (it would be 8 B per particle
+    // on top of the run's peak memory).
     File file = File::create(self, tmp);
-    write_rows<std::uint64_t>(file, self, "index", index);
+    const std::uint64_t shape[1] = {n};
+    {
+      const Dataset ds = file.create_dataset("index", element_type_of<std::uint64_t>(), shape);
+      constexpr std::uint64_t kPiece = 65536;
+      std::vector<std::uint64_t> piece(std::min(n, kPiece));
+      for (std::uint64_t b = 0; b < n; b += kPiece) {
+        const std::uint64_t c = std::min(kPiece, n - b);
+        for (std::uint64_t i = 0; i < c; ++i) piece[i] = b + i;
+        ds.write_rows<std::uint64_t>(b, std::span<const std::uint64_t>(piece.data(), c));
+      }
+    }
     file.close();
   }
   rename_on_root(self, tmp, index_path_);

@@ -77,6 +77,7 @@ void add_wall_ghosts(ParticleSet<Dim>& ps, const Walls<Dim>& walls, double range
   using V = Vec<Dim>;
   const std::size_t n = ps.n_local();
   ps.resize(n);
+  ps.vvisc.clear();
   // The walls entry j is near (at most one per axis) as a mask of sides:
   // bit d set with side[d]; the ghosts are the non-empty subsets of them.
   auto near_walls = [&](std::size_t j, std::array<int, Dim>& side) {
@@ -105,6 +106,7 @@ void add_wall_ghosts(ParticleSet<Dim>& ps, const Walls<Dim>& walls, double range
   for (std::size_t j = 0; j < n; ++j) first[j + 1] += first[j];
   if (first[n] == 0) return;
   ps.resize(n + first[n]);
+  ps.vvisc.resize(first[n]);
 #pragma omp parallel for schedule(static)
   for (std::int64_t jj = 0; jj < nn; ++jj) {
     const auto j = static_cast<std::size_t>(jj);
@@ -143,7 +145,7 @@ void add_wall_ghosts(ParticleSet<Dim>& ps, const Walls<Dim>& walls, double range
       ps.id[k] = ids::ghost(ps.id[j], code);
       ps.x[k] = xg;
       ps.v[k] = vg;
-      ps.vvisc[k] = vv;
+      ps.vvisc[k - n] = vv;
       ps.p[k] = pg;
       ps.rho[k] = eos.density(pg);
       ps.kind[k] = static_cast<std::uint8_t>(Kind::WallGhost);

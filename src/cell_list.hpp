@@ -126,17 +126,18 @@ class CellList {
         throw std::domain_error("CellList::build: the entries span more than 2^62 cells");
       ncells *= static_cast<std::uint64_t>(ext_[d]);
     }
-    key_.resize(n);
-#pragma omp parallel for schedule(static)
-    for (std::int64_t i = 0; i < nn; ++i)
-      key_[static_cast<std::size_t>(i)] = linear(cell_of(x[static_cast<std::size_t>(i)]));
     order_.resize(n);
-    // Dense (a start per cell: 4 B per cell) unless the grid has more than
-    // 32 cells per entry: then sorted keys and bisection per row (slower:
-    // the paper's dynamic dam break at h/dx 1 took 2.1x as long with the
-    // bound at 4 cells per entry).
-    dense_ = ncells <= 32 * n + 4096;
+    // Dense (a start per cell: 4 B per cell, 32-bit cell keys) unless the
+    // grid has more than 32 cells per entry (or 2^32 cells): then sorted
+    // 64-bit keys and bisection per row (slower: the paper's dynamic dam
+    // break at h/dx 1 took 2.1x as long with the bound at 4 cells per entry).
+    dense_ = ncells <= 32 * n + 4096 && ncells < (std::uint64_t{1} << 32);
     if (dense_) {
+      key_.resize(n);
+#pragma omp parallel for schedule(static)
+      for (std::int64_t i = 0; i < nn; ++i)
+        key_[static_cast<std::size_t>(i)] =
+            static_cast<std::uint32_t>(linear(cell_of(x[static_cast<std::size_t>(i)])));
       // Counting sort by cell (stable), then by id inside each cell.
       // start_[c + 1] counts, then ends; filling backwards (stable: entries
       // of a cell in input order) leaves start_[c] at the cell's beginning.
@@ -171,18 +172,39 @@ class CellList {
       }
     } else {
       // Far-flung particles: sort by (cell, id) and find rows by bisection.
+      std::vector<std::uint64_t>& key = sparse_key_;
+      key.resize(n);
+#pragma omp parallel for schedule(static)
+      for (std::int64_t i = 0; i < nn; ++i)
+        key[static_cast<std::size_t>(i)] = linear(cell_of(x[static_cast<std::size_t>(i)]));
       for (std::size_t i = 0; i < n; ++i) order_[i] = static_cast<std::uint32_t>(i);
       std::sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) {
-        return key_[a] != key_[b] ? key_[a] < key_[b] : id[a] < id[b];
+        return key[a] != key[b] ? key[a] < key[b] : id[a] < id[b];
       });
       sorted_keys_.resize(n);
-      for (std::size_t k = 0; k < n; ++k) sorted_keys_[k] = key_[order_[k]];
+      for (std::size_t k = 0; k < n; ++k) sorted_keys_[k] = key[order_[k]];
     }
     build_h_bound(x, n > 0 ? hmin : 0.0, h, n);
   }
 
   /// Entries in (cell, id) order: order()[k] is an index into the input arrays.
   const std::vector<std::uint32_t>& order() const { return order_; }
+
+  /// Hands the order's storage to f(order) as the list of the entries below
+  /// n, in (cell, id) order (the caller's scratch: f may change it), then
+  /// empties the list: it must be built again before the next query. One
+  /// buffer serves both (Runner::sort_owned).
+  template <class F>
+  void consume_order(std::size_t n, F&& f) {
+    std::size_t w = 0;
+    for (const std::uint32_t i : order_)
+      if (i < n) order_[w++] = i;
+    order_.resize(w);
+    f(order_);
+    order_.clear();
+    lo_ = IVec<Dim>::Zero();
+    hi_ = IVec<Dim>::Constant(-1);  // no cell: every query finds nothing
+  }
 
   /// Largest smoothing length of the entries.
   double h_max() const { return h_max_; }
@@ -420,7 +442,8 @@ class CellList {
   V origin_ = V::Zero();
   IVec<Dim> lo_, hi_, ext_, cext_;
   std::int64_t coarse_ = 1, reach_ = 1;
-  std::vector<std::uint64_t> key_;
+  std::vector<std::uint32_t> key_;         ///< dense grid: cell key of each entry
+  std::vector<std::uint64_t> sparse_key_;  ///< sparse grid: cell key of each entry
   std::vector<std::uint32_t> order_;
   std::vector<std::uint32_t> start_;
   std::vector<std::uint64_t> sorted_keys_;

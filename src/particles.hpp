@@ -77,13 +77,20 @@ struct ParticleSet {
   std::vector<double> p;     ///< pressure [Pa], from the equation of state
   std::vector<V> vh;         ///< half-step velocity inside a step
   std::vector<double> rhoh;  ///< half-step density inside a step
-  std::vector<V> vvisc;      ///< wall ghosts: velocity seen by the viscous terms
-  std::vector<double> cost;  ///< measured work: 1 + interactions at the last evaluation
-  std::vector<V> grad_rho;   ///< renormalised density gradient (Antuono's diffusion only)
-  std::vector<V> shift;      ///< particle-shifting displacement of the last evaluation (shifting only)
+  /// Measured work: 1 + neighbour candidates at the last evaluation (an
+  /// integer, or a merged group's mean: a quarter or an eighth of one,
+  /// exact in a float; 4 B per entry).
+  std::vector<float> cost;
+  std::vector<V> grad_rho;  ///< renormalised density gradient (Antuono's diffusion only)
+  std::vector<V> shift;     ///< particle-shifting displacement of the last evaluation (shifting only)
   /// Steps this particle has failed the refinement criterion with the merge
   /// margin, counted at the refinement waves (refinement.merge only).
   std::vector<std::uint64_t> calm;
+  /// Wall ghosts only: the velocity their viscous terms see (src/boundary.hpp),
+  /// vvisc[g] for entry n_local() + g. Not in the field list: written by
+  /// add_wall_ghosts, cleared with the other copies (16 B per ghost, none
+  /// per particle: a fluid entry's viscous velocity is its v).
+  std::vector<V> vvisc;
 
   std::size_t n_owned = 0;
   std::size_t n_halo = 0;
@@ -140,8 +147,7 @@ struct ParticleSet {
         Field<double>{{"pressure", kMigrate | kSnapshot, 1}, &ParticleSet::p},
         Field<V>{{"half_step_velocity", kMigrate, Dim}, &ParticleSet::vh},
         Field<double>{{"half_step_density", kMigrate, 1}, &ParticleSet::rhoh},
-        Field<V>{{"viscous_velocity", 0, Dim}, &ParticleSet::vvisc},
-        Field<double>{{"cost", kMigrate | kMerge, 1}, &ParticleSet::cost},
+        Field<float>{{"cost", kMigrate | kMerge, 1}, &ParticleSet::cost},
         Field<V>{{"density_gradient", kGradient, Dim}, &ParticleSet::grad_rho},
         Field<V>{{"shift", 0, Dim}, &ParticleSet::shift},
         Field<std::uint64_t>{{"calm_steps", kMigrate | kCheckpoint | kMerge | kOptional, 1},
@@ -188,6 +194,7 @@ struct ParticleSet {
   void drop_copies() {
     resize(n_owned);
     n_halo = 0;
+    vvisc.clear();
   }
   /// Copies every field of entry `from` into entry `to`.
   void copy_entry(std::size_t from, std::size_t to) {
@@ -202,6 +209,32 @@ struct ParticleSet {
   /// Appends a copy of entry i of `other` (all fields).
   void push_back_from(const ParticleSet& other, std::size_t i) {
     visit2(*this, other, [i](const FieldInfo&, auto& dst, const auto& src) { dst.push_back(src[i]); });
+  }
+  /// Reorders the owned particles: new entry q is old entry perm[q] (perm a
+  /// permutation of [0, n_owned), n_owned < 2^31). In place, field by field,
+  /// cycle by cycle: no field is copied whole; the visited entries are
+  /// marked in perm's top bit, cleared again after each field.
+  /// Precondition: no halo or ghost entries.
+  void permute_owned(std::vector<std::uint32_t>& perm) {
+    constexpr std::uint32_t kSeen = std::uint32_t{1} << 31;
+    for_each_field([&](const FieldInfo&, auto& f) {
+      for (std::size_t s = 0; s < n_owned; ++s) {
+        if ((perm[s] & kSeen) || perm[s] == s) continue;
+        auto t = f[s];
+        std::size_t q = s;
+        for (;;) {
+          const std::size_t src = perm[q];
+          perm[q] |= kSeen;
+          if (src == s) {
+            f[q] = t;
+            break;
+          }
+          f[q] = f[src];
+          q = src;
+        }
+      }
+      for (std::size_t s = 0; s < n_owned; ++s) perm[s] &= ~kSeen;
+    });
   }
   /// Removes the owned particles with remove[i] != 0, keeping the order of the
   /// rest. Precondition: no halo or ghost entries.

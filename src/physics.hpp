@@ -111,18 +111,15 @@ class PairLoop {
                       const std::function<void()>& share_gradient = nullptr) {
     const bool av = phys.av_alpha > 0 || phys.av_beta > 0;
     const bool lam = phys.nu > 0;
-    gather(ps, cells, eos);
+    prepare(ps, cells, eos);
     if (phys.shift_A > 0) {
       // The tensile term's W(d_j, h_j), d_j = h_j/(h/dx): once per entry.
-      wd_.resize(h_.size());
-      for (std::size_t k = 0; k < h_.size(); ++k) wd_[k] = Kernel::W(h_[k] / phys.shift_h_over_dx, h_[k]);
+      wd_.resize(ps.size());
+      for (std::size_t k = 0; k < ps.size(); ++k) wd_[k] = Kernel::W(ps.h[k] / phys.shift_h_over_dx, ps.h[k]);
     }
     if (phys.diffusion == Diffusion::Antuono) {
       density_gradient(ps);
       if (share_gradient) share_gradient();
-      const auto& ord = cells.order();
-      grad_.resize(ord.size());
-      for (std::size_t k = 0; k < ord.size(); ++k) grad_[k] = ps.grad_rho[ord[k]];
     }
     switch (phys.diffusion) {
       case Diffusion::None:
@@ -153,34 +150,30 @@ class PairLoop {
     return run<false, false, DD, Shift>(ps, phys, g, eos);
   }
 
-  /// Copies the fields the loop reads into (cell, id) order, for locality.
-  void gather(const ParticleSet<Dim>& ps, const CellList<Dim>& cells, const TaitEos& eos) {
-    const auto& ord = cells.order();
-    const std::size_t n = ord.size();
-    x_.resize(n);
-    v_.resize(n);
-    vv_.resize(n);
-    m_.resize(n);
-    h_.resize(n);
-    rho_.resize(n);
+  /// 3D: a copy of the positions in (cell, id) order for the candidate
+  /// test, so that the fields of a candidate are read only once it is a
+  /// neighbour. In 3D the loop ran 6 % slower without it (0.81 M against
+  /// 0.87 M particle-steps/s, bench_throughput --dimension 3); in 2D the
+  /// copy (16 B per entry) would take the 230,400-particle dam break above
+  /// 300 B per particle for a 4 % gain (README "Performance").
+  static constexpr bool kOrderedX = Dim == 3;
+
+  /// The per-entry values the pair terms derive from the density, once per
+  /// entry: p/rho^2 and the sound speed. The loop reads every other field
+  /// from ps directly, through the cell list's order (owned particles are
+  /// stored in (cell, id) order, Runner::sort_owned, so the reads are local).
+  void prepare(const ParticleSet<Dim>& ps, const CellList<Dim>& cells, const TaitEos& eos) {
+    const std::size_t n = ps.size();
     pr_.resize(n);
     c_.resize(n);
-    owned_.resize(n);
-    orig_.resize(n);
+    const auto& ord = cells.order();
+    if constexpr (kOrderedX) xo_.resize(n);
 #pragma omp parallel for schedule(static)
     for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(n); ++kk) {
-      const auto k = static_cast<std::size_t>(kk);
-      const std::uint32_t i = ord[k];
-      x_[k] = ps.x[i];
-      v_[k] = ps.v[i];
-      vv_[k] = ps.kind[i] == static_cast<std::uint8_t>(Kind::WallGhost) ? ps.vvisc[i] : ps.v[i];
-      m_[k] = ps.m[i];
-      h_[k] = ps.h[i];
-      rho_[k] = ps.rho[i];
-      pr_[k] = ps.p[i] / (ps.rho[i] * ps.rho[i]);
-      c_[k] = eos.sound_speed(ps.rho[i]);
-      owned_[k] = i < ps.n_owned;
-      orig_[k] = i;
+      const auto i = static_cast<std::size_t>(kk);
+      pr_[i] = ps.p[i] / (ps.rho[i] * ps.rho[i]);
+      c_[i] = eos.sound_speed(ps.rho[i]);
+      if constexpr (kOrderedX) xo_[i] = ps.x[ord[i]];
     }
     cells_ = &cells;
   }
@@ -192,28 +185,35 @@ class PairLoop {
   /// gradient is taken as zero, so the pair falls back towards Molteni's
   /// form: an inverted near-singular L_i blew the impact case up at t* = 1.9.
   void density_gradient(ParticleSet<Dim>& ps) {
-    const auto n = static_cast<std::int64_t>(cells_->order().size());
+    const auto& ord = cells_->order();
+    const auto n = static_cast<std::int64_t>(ord.size());
+    const std::uint32_t* o = ord.data();
+    const V* x = ps.x.data();
+    const double *h = ps.h.data(), *m = ps.m.data(), *rho = ps.rho.data();
+    const std::size_t n_owned = ps.n_owned;
 #pragma omp parallel for schedule(static)
     for (std::int64_t k = 0; k < n; ++k) {
-      if (!owned_[k]) continue;
-      const V xi = x_[k];
-      const double hi = h_[k], rhoi = rho_[k];
+      const std::uint32_t i = o[k];
+      if (i >= n_owned) continue;
+      const V xi = x[i];
+      const double hi = h[i], rhoi = rho[i];
       M A = M::Zero();
       V G = V::Zero();
       cells_->for_each_range(xi, hi + cells_->h_bound(xi), [&](std::uint32_t b, std::uint32_t e) {
-        for (std::uint32_t j = b; j < e; ++j) {
-          if (j == static_cast<std::uint32_t>(k)) continue;
-          const V dx = xi - x_[j];
+        for (std::uint32_t jk = b; jk < e; ++jk) {
+          if (jk == static_cast<std::uint32_t>(k)) continue;
+          const std::uint32_t j = o[jk];
+          const V dx = xi - x[j];
           const double r2 = dx.squaredNorm();
-          const double hij = 0.5 * (hi + h_[j]);
+          const double hij = 0.5 * (hi + h[j]);
           if (r2 >= 4.0 * hij * hij) continue;
-          const double FV = Kernel::F(std::sqrt(r2), hij) * m_[j] / rho_[j];
+          const double FV = Kernel::F(std::sqrt(r2), hij) * m[j] / rho[j];
           A.noalias() -= (FV * dx) * dx.transpose();
-          G += ((rho_[j] - rhoi) * FV) * dx;
+          G += ((rho[j] - rhoi) * FV) * dx;
         }
       });
       const double det = A.determinant();
-      ps.grad_rho[orig_[k]] = det >= 0.25 ? V(A.inverse() * G) : V(V::Zero());
+      ps.grad_rho[i] = det >= 0.25 ? V(A.inverse() * G) : V(V::Zero());
     }
   }
 
@@ -223,6 +223,16 @@ class PairLoop {
       scratch_.resize(static_cast<std::size_t>(omp_get_max_threads()));
     const auto& ord = cells_->order();
     const auto n = static_cast<std::int64_t>(ord.size());
+    // Entry fields, read through the cell order o: position k of the order
+    // is entry o[k]. Wall ghosts are the entries [n_local, size()).
+    const std::uint32_t* o = ord.data();
+    const V *xs = ps.x.data(), *vs = ps.v.data(), *vvs = ps.vvisc.data();
+    const double *ms = ps.m.data(), *hs = ps.h.data(), *rhos = ps.rho.data();
+    const double *prs = pr_.data(), *cs = c_.data(), *wds = wd_.data();
+    const V* grads = ps.grad_rho.data();
+    const V* xo = xo_.data();
+    const auto n_owned = static_cast<std::uint32_t>(ps.n_owned);
+    const auto n_local = static_cast<std::uint32_t>(ps.n_local());
     double dt_cv = 1e300, dt_force = 1e300;
     const double alpha = phys.av_alpha, beta = phys.av_beta;
     const double rho_nu = phys.nu;  // mu_i = rho_i nu
@@ -248,12 +258,13 @@ class PairLoop {
       int nr = 0;
 #pragma omp for schedule(static)
       for (std::int64_t k = 0; k < n; ++k) {
-        if (!owned_[k]) continue;
-        const V xi = x_[k], vi = v_[k];
-        const double hi = h_[k], rhoi = rho_[k], pri = pr_[k], ci = c_[k];
+        const std::uint32_t i = o[k];
+        if (i >= n_owned) continue;
+        const V xi = xs[i], vi = vs[i];
+        const double hi = hs[i], rhoi = rhos[i], pri = prs[i], ci = cs[i];
         const double ihi = 1.0 / hi;
         V gi = V::Zero();
-        if constexpr (DD == Diffusion::Antuono) gi = grad_[k];
+        if constexpr (DD == Diffusion::Antuono) gi = grads[i];
         V acc = V::Zero();
         double drho = 0.0, diff = 0.0, mu_max = 0.0, shepard = 0.0;
         V gradC = V::Zero();
@@ -262,6 +273,7 @@ class PairLoop {
         // reaches 2 h_j <= 2 H.
         const double H = cells_->h_bound(xi);
         const double R = Shift ? 2.0 * H : hi + H;
+        const double R2 = R * R;
         const IVec<Dim> ci_cell = cells_->cell_of(xi);
         if (R != last_R || ci_cell != last_c) {
           if (R != last_R) {
@@ -283,55 +295,69 @@ class PairLoop {
         for (int q = 0; q < nr; ++q) {
           const std::uint32_t b = buf[q].b, e = buf[q].e;
           candidates += e - b;
-          for (std::uint32_t j = b; j < e; ++j) {
-            if (j == static_cast<std::uint32_t>(k)) continue;
-            const V dx = xi - x_[j];
-            const double r2 = dx.squaredNorm();
+          for (std::uint32_t jk = b; jk < e; ++jk) {
+            if (jk == static_cast<std::uint32_t>(k)) continue;
+            V dx;
+            double r2;
+            std::uint32_t j;
+            if constexpr (kOrderedX) {
+              // R = h_i + H >= h_i + h_j = 2 h_ij (2 H >= 2 h_j with
+              // shifting), rounded alike: exactly the pairs both tests
+              // below reject, rejected before any field of j is read.
+              dx = xi - xo[jk];
+              r2 = dx.squaredNorm();
+              if (r2 >= R2) continue;
+              j = o[jk];
+            } else {
+              j = o[jk];
+              dx = xi - xs[j];
+              r2 = dx.squaredNorm();
+            }
             if constexpr (Shift) {
               // Concentration C(x) = sum_j V_j W(x - x_j, h_j), each particle
               // with its own kernel: ~1 across a jump of h too (the kernels
               // tile), where the mean-h sum is not and would shift forever.
-              const double hj = h_[j];
+              const double hj = hs[j];
               if (r2 < 4.0 * hj * hj) {
-                const double rj = std::sqrt(r2), Vj = m_[j] / rho_[j];
+                const double rj = std::sqrt(r2), Vj = ms[j] / rhos[j];
                 const double w = Kernel::W(rj, hj);
-                const double t = w / wd_[j];
+                const double t = w / wds[j];
                 shepard += w * Vj;
                 gradC += ((1.0 + 0.2 * t * t * t * t) * Kernel::F(rj, hj) * Vj) * dx;
               }
             }
-            const double hj = h_[j];
+            const double hj = hs[j];
             const double hij = 0.5 * (hi + hj);
             if (r2 >= 4.0 * hij * hij) continue;
             const double r = std::sqrt(r2);
             // Equal h (most pairs): h_ij = h_i exactly, 1/h_i bitwise 1/h_ij.
             const double F = Kernel::F_inv(r, hj == hi ? ihi : 1.0 / hij);
-            const V vij = vi - v_[j];
+            const V vij = vi - vs[j];
             const double vdotx = vij.dot(dx);
-            const double mj = m_[j];
+            const double mj = ms[j];
             drho += mj * vdotx * F;
             if constexpr (DD != Diffusion::None) {
               // psi_ij . grad_i W_ij = -2 (rho_j - rho_i) F  [- (g_i + g_j) . x_ij F]
-              double drj = rho_[j] - rhoi;
+              double drj = rhos[j] - rhoi;
               if constexpr (DD == Diffusion::Fourtakas)
-                drj += 0.5 * (rhoi + rho_[j]) * g.dot(dx) / (ci * c_[j]);
+                drj += 0.5 * (rhoi + rhos[j]) * g.dot(dx) / (ci * cs[j]);
               double psi = -2.0 * drj * F;
-              if constexpr (DD == Diffusion::Antuono) psi -= (gi + grad_[j]).dot(dx) * F;
-              diff += hij * psi * mj / rho_[j];
+              if constexpr (DD == Diffusion::Antuono) psi -= (gi + grads[j]).dot(dx) * F;
+              diff += hij * psi * mj / rhos[j];
             }
             double pi = 0.0;
             if constexpr (AV) {
               double mu_abs = 0.0;
-              const double vvdotx = (vi - vv_[j]).dot(dx);
-              pi = pair::artificial_viscosity(vvdotx, r2, hij, 0.5 * (ci + c_[j]), 0.5 * (rhoi + rho_[j]),
+              const double vvdotx = (vi - (j >= n_local ? vvs[j - n_local] : vs[j])).dot(dx);
+              pi = pair::artificial_viscosity(vvdotx, r2, hij, 0.5 * (ci + cs[j]), 0.5 * (rhoi + rhos[j]),
                                               alpha, beta, mu_abs);
               mu_max = std::max(mu_max, mu_abs);
             }
-            acc -= (mj * (pri + pr_[j] + pi) * F) * dx;
+            acc -= (mj * (pri + prs[j] + pi) * F) * dx;
             if constexpr (Laminar) {
-              const double rhoj = rho_[j];
+              const double rhoj = rhos[j];
               acc += (mj * (rho_nu * (rhoi + rhoj)) * r2 * F / (rhoi * rhoj * (r2 + 0.01 * hij * hij))) *
-                     (vi - vv_[j]);
+                     (vi - (j >= n_local ? vvs[j - n_local] : vs[j]));
             }
           }
         }
@@ -345,12 +371,11 @@ class PairLoop {
             acc[w.axis] += w.inward * phys.repulsion_D * (q2 * q2 - q2) / y;
           }
         }
-        const std::uint32_t i = orig_[k];
         ps.a[i] = acc;
         if constexpr (Shift) {
           // Full support only (Shepard sum incl. the particle itself): the
           // free surface and splashes are not shifted.
-          shepard += Kernel::W(0.0, hi) * m_[k] / rhoi;
+          shepard += Kernel::W(0.0, hi) * ms[i] / rhoi;
           V dr = V::Zero();
           if (shepard >= phys.shift_full_support) {
             dr = (-phys.shift_A * 4.0 * hi * hi) * gradC;
@@ -366,7 +391,7 @@ class PairLoop {
         // Work model for load balancing: the neighbour candidates tested, what
         // the loop's time follows (measured against pairs evaluated and mixes
         // of both on a refined dam break: the closest per-rank balance).
-        ps.cost[i] = 1.0 + candidates;
+        ps.cost[i] = static_cast<float>(1 + candidates);
         dt_cv = std::min(dt_cv, hi / (ci + mu_max));
         const double an = acc.norm();
         if (an > 0) dt_force = std::min(dt_force, std::sqrt(hi / an));
@@ -391,10 +416,8 @@ class PairLoop {
   };
   std::vector<Scratch> scratch_;
   const CellList<Dim>* cells_ = nullptr;
-  std::vector<V> x_, v_, vv_, grad_;
-  std::vector<double> m_, h_, rho_, pr_, c_, wd_;
-  std::vector<char> owned_;
-  std::vector<std::uint32_t> orig_;
+  std::vector<double> pr_, c_, wd_;  ///< per entry: p/rho^2, sound speed, the shifting's W(d_j)
+  std::vector<V> xo_;                ///< 3D: positions in (cell, id) order (kOrderedX)
 };
 
 }  // namespace sph

@@ -59,6 +59,11 @@ template <class T>
 T expected(std::uint64_t id, int field) {
   if constexpr (std::same_as<T, double>) {
     return value(id, field, 0);
+  } else if constexpr (std::same_as<T, float>) {
+    // A finite float of every sign and a wide range of exponents.
+    const std::uint64_t h = splitmix64(id * 131 + static_cast<std::uint64_t>(field) * 17);
+    const float mantissa = static_cast<float>(h >> 40) * 0x1p-24f;
+    return std::ldexp((h & 32) ? -mantissa : mantissa, static_cast<int>((h >> 6) % 200) - 100);
   } else if constexpr (std::same_as<T, std::uint8_t>) {
     return static_cast<std::uint8_t>((id * 7 + static_cast<std::uint64_t>(field)) & 0xFF);
   } else if constexpr (std::same_as<T, std::uint64_t>) {

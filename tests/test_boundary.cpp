@@ -39,7 +39,6 @@ PS one(const V& x, const V& v, std::uint64_t id) {
   ps.resize(1);
   ps.x[0] = x;
   ps.v[0] = v;
-  ps.vvisc[0] = v;
   ps.id[0] = id;
   ps.m[0] = 0.4;
   ps.h[0] = 0.026;
@@ -84,7 +83,7 @@ void expect_ghosts(const sph::Walls<2>& w, const V& x, const V& v, const std::ma
     // Mirroring is 2 w - x and sign flips: exact in floating point.
     EXPECT_EQ(ps.x[k], E.x);
     EXPECT_EQ(ps.v[k], E.v);
-    EXPECT_EQ(ps.vvisc[k], E.vvisc);
+    EXPECT_EQ(ps.vvisc[k - ps.n_local()], E.vvisc);
     const double pg = ps.p[0] + ps.rho[0] * g.dot(E.x - x);
     EXPECT_DOUBLE_EQ(ps.p[k], pg);
     EXPECT_DOUBLE_EQ(ps.rho[k], e.density(pg));

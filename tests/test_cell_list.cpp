@@ -7,10 +7,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <random>
 #include <set>
 
 #include "src/cell_list.hpp"
+#include "src/particles.hpp"
+#include "tests/id_fields.hpp"
 
 namespace {
 using V = sph::Vec<2>;
@@ -236,4 +239,64 @@ TEST(CellList, FewCandidatesPerNeighbour3D) {
   }
   std::printf("  3D lattice: %.2f candidates per neighbour\n", cand / nb);
   EXPECT_LE(cand / nb, 2.5);
+}
+
+// The runner's sort of the owned particles (Runner::sort_owned): the cell
+// list's order, restricted to the owned entries (consume_order), applied to
+// every field in place (ParticleSet::permute_owned). Afterwards the owned
+// entries are in (cell, id) order, each entry's fields are still its own
+// (every field derived from the id, tests/id_fields.hpp), and the emptied
+// list finds nothing.
+TEST(CellList, ConsumeOrderSortsTheOwnedParticles) {
+  using V2 = sph::Vec<2>;
+  sph::ParticleSet<2> ps;
+  ps.set_optional(true, true, true);  // every field, the optional ones too
+  const std::size_t n = 3000, halo = 400;
+  ps.resize(n + halo);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 10);
+  for (std::size_t k = 0; k < n + halo; ++k) {
+    const std::uint64_t id = sph::testing::make_id(k * 7 % (n + halo));
+    int field = 0;
+    ps.for_each_field([&]<class T>(const sph::FieldInfo&, std::vector<T>& f) {
+      f[k] = sph::testing::expected<T>(id, field++);
+    });
+    ps.x[k] = V2(u(rng), u(rng));
+    ps.h[k] = 0.1 + 0.05 * static_cast<double>(k % 3);
+    ps.id[k] = id;
+  }
+  ps.n_owned = n;
+  ps.n_halo = halo;
+  std::map<std::uint64_t, std::pair<V2, double>> xh_of;  // id, position and h: not id-derived
+  for (std::size_t k = 0; k < n; ++k) xh_of[ps.id[k]] = {ps.x[k], ps.h[k]};
+  sph::CellList<2> cells;
+  const double cell = sph::CellList<2>::default_cell_size(0.1, 0.2);
+  cells.build(ps.x, ps.id, ps.h, ps.size(), V2(-1, -1), cell);
+  const std::vector<std::uint32_t> want_order = cells.order();
+  std::vector<std::uint64_t> want_ids;
+  for (const std::uint32_t i : want_order)
+    if (i < n) want_ids.push_back(ps.id[i]);
+  ps.drop_copies();
+  cells.consume_order(n, [&](std::vector<std::uint32_t>& perm) {
+    ASSERT_EQ(perm.size(), n);
+    ps.permute_owned(perm);
+    for (const std::uint32_t p : perm) ASSERT_LT(p, n) << "a mark left in the permutation";
+  });
+  ASSERT_EQ(ps.size(), n);
+  for (std::size_t k = 0; k < n; ++k) {
+    ASSERT_EQ(ps.id[k], want_ids[k]) << "entry " << k;
+    int field = 0, bad = 0;
+    ps.for_each_field([&]<class T>(const sph::FieldInfo& info, const std::vector<T>& f) {
+      if (info.name != "id" && info.name != "position" && info.name != "smoothing_length")
+        bad += !sph::testing::same_bits(f[k], sph::testing::expected<T>(ps.id[k], field));
+      ++field;
+    });
+    ASSERT_EQ(bad, 0) << "entry " << k << " (id " << ps.id[k] << ") lost fields";
+    ASSERT_EQ(ps.x[k], xh_of.at(ps.id[k]).first);
+    ASSERT_EQ(ps.h[k], xh_of.at(ps.id[k]).second);
+  }
+  EXPECT_EQ(cells.size(), 0u);
+  std::size_t found = 0;
+  cells.for_each_candidate(ps.x, ps.h, 0, [&](std::uint32_t) { ++found; });
+  EXPECT_EQ(found, 0u) << "the emptied list must find nothing";
 }

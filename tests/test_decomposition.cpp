@@ -127,6 +127,8 @@ template <class T>
 T expected(std::uint64_t id, int field, int salt) {
   if constexpr (std::is_same_v<T, double>) {
     return dvalue(id, field, 0, salt);
+  } else if constexpr (std::is_same_v<T, float>) {
+    return static_cast<float>(dvalue(id, field, 0, salt));
   } else if constexpr (std::is_same_v<T, std::uint8_t>) {
     return static_cast<std::uint8_t>(splitmix64(id * 64 + static_cast<std::uint64_t>(field + 16 * salt)) &
                                      0xFF);
@@ -144,8 +146,8 @@ T expected(std::uint64_t id, int field, int salt) {
 /// solver's measured cost does, and it still travels with its particle.
 template <class T>
 T field_value(const FieldInfo& info, std::uint64_t id, int field, int salt) {
-  if constexpr (std::is_same_v<T, double>)
-    if (info.name == "cost") return 1.0 + static_cast<double>(id % 5);
+  if constexpr (std::is_same_v<T, float>)
+    if (info.name == "cost") return 1.0f + static_cast<float>(id % 5);
   return expected<T>(id, field, salt);
 }
 

@@ -50,7 +50,6 @@ PS lattice(bool mixed, double noise, bool hydro, const V& g, std::uint32_t seed)
     ps.level[k] = level;
     ps.kind[k] = static_cast<std::uint8_t>(sph::Kind::Fluid);
     ps.v[k] = V::Zero();
-    ps.vvisc[k] = V::Zero();
   };
   const double m0 = e.rho0 * kDx * kDx;
   for (int i = 0; i < n; ++i)

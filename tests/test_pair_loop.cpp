@@ -57,7 +57,6 @@ PS scene(std::uint32_t seed) {
       ps.resize(k + 1);
       ps.x[k] = V((i + 0.5 + 0.3 * u(rng)) * kDx, (j + 0.5 + 0.3 * u(rng)) * kDx);
       ps.v[k] = V(u(rng), u(rng));
-      ps.vvisc[k] = ps.v[k];
       ps.id[k] = (k * 7919) % 100003;
       ps.level[k] = static_cast<std::uint8_t>(lev(rng));
       ps.h[k] = kH0 * std::pow(0.7, ps.level[k]);
@@ -161,7 +160,7 @@ Ref reference(const PS& ps, const sph::TaitEos& e, const sph::PhysicsParams& P, 
         dra += std::abs(td);
       }
       // momentum: pressure + artificial viscosity (with the ghost's viscous velocity)
-      const V vvj = ghost ? ps.vvisc[j] : ps.v[j];
+      const V vvj = ghost ? ps.vvisc[j - ps.n_local()] : ps.v[j];
       const V vv = ps.v[i] - vvj;
       double Pi = 0;
       const double vx = vv.dot(xij);
@@ -260,3 +259,104 @@ TEST(PairLoop, SceneCoversCornersAndLevels) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------
+// 3D: the loop that tests candidates against a copy of the positions in cell
+// order (PairLoop<3>::kOrderedX) before it reads any field of j, against the
+// O(N^2) sums of continuity and momentum (pressure and artificial viscosity)
+// on a jittered 6 x 5 x 4 lattice in a box of walls (no-slip floor and left
+// side, free-slip elsewhere) with levels 0, 1, 2 mixed and halo entries.
+namespace {
+using V3 = sph::Vec<3>;
+using PS3 = sph::ParticleSet<3>;
+
+double ref_F3(double r, double h) {
+  const double q = r / h, s = 1.0 / std::numbers::pi / (h * h * h);
+  double dWdq = 0;
+  if (q < 1)
+    dWdq = s * (-3.0 * q + 2.25 * q * q);
+  else if (q < 2)
+    dWdq = s * (-0.75 * (2 - q) * (2 - q));
+  return dWdq / h / r;
+}
+}  // namespace
+
+TEST(PairLoop, MatchesBruteForce3DMixedLevels) {
+  constexpr int nx = 6, ny = 5, nz = 4;
+  sph::Walls<3> walls;
+  walls.lower = V3(0, 0, 0);
+  walls.upper = V3(nx * kDx, ny * kDx, nz * kDx);
+  for (int d = 0; d < 3; ++d) walls.type[d] = {sph::BoundaryType::FreeSlip, sph::BoundaryType::FreeSlip};
+  walls.type[0][0] = sph::BoundaryType::NoSlip;
+  walls.type[2][0] = sph::BoundaryType::NoSlip;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::uniform_int_distribution<int> lev(0, 2);
+  const auto e = eos();
+  PS3 ps;
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j)
+      for (int k = 0; k < nz; ++k) {
+        const std::size_t q = ps.size();
+        ps.resize(q + 1);
+        ps.x[q] = V3((i + 0.5 + 0.3 * u(rng)) * kDx, (j + 0.5 + 0.3 * u(rng)) * kDx,
+                     (k + 0.5 + 0.3 * u(rng)) * kDx);
+        ps.v[q] = V3(u(rng), u(rng), u(rng));
+        ps.id[q] = (q * 7919) % 100003;
+        ps.level[q] = static_cast<std::uint8_t>(lev(rng));
+        ps.h[q] = kH0 * std::pow(0.7, ps.level[q]);
+        ps.m[q] = 1000 * kDx * kDx * kDx;
+        ps.rho[q] = 1000 * (1 + 0.01 * u(rng));
+        ps.p[q] = e.pressure(ps.rho[q]);
+        ps.kind[q] = static_cast<std::uint8_t>(sph::Kind::Fluid);
+      }
+  ps.n_owned = ps.size() - 10;  // the last 10: halo copies (neighbours only)
+  ps.n_halo = 10;
+  const V3 g(0, 0, -9.81);
+  const double range = 2 * kH0;
+  sph::add_wall_ghosts(ps, walls, range, e, g);
+  ASSERT_GT(ps.n_ghost(), 0u);
+  sph::CellList<3> cells;
+  cells.build(ps.x, ps.id, ps.h, ps.size(), V3(-0.5, -0.5, -0.5),
+              sph::CellList<3>::default_cell_size(kH0 * 0.49, kH0));
+  sph::PhysicsParams phys;
+  phys.av_alpha = 0.1;
+  phys.av_beta = 0.2;
+  sph::PairLoop<3> loop;
+  loop.evaluate(ps, cells, e, phys, g);
+  std::size_t mixed = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    V3 a = g, a_abs = V3::Zero();
+    double dr = 0, dr_abs = 0;
+    const double pri = ps.p[i] / (ps.rho[i] * ps.rho[i]), ci = e.sound_speed(ps.rho[i]);
+    for (std::size_t j = 0; j < ps.size(); ++j) {
+      if (j == i) continue;
+      const V3 xij = ps.x[i] - ps.x[j];
+      const double r = xij.norm(), hij = 0.5 * (ps.h[i] + ps.h[j]);
+      if (r >= 2 * hij) continue;
+      mixed += ps.h[j] != ps.h[i];
+      const V3 gradW = xij * ref_F3(r, hij);
+      const double mj = ps.m[j];
+      const double tc = mj * (ps.v[i] - ps.v[j]).dot(gradW);
+      dr += tc;
+      dr_abs += std::abs(tc);
+      const V3 vv = ps.v[i] - (j >= ps.n_local() ? ps.vvisc[j - ps.n_local()] : ps.v[j]);
+      double Pi = 0;
+      const double vx = vv.dot(xij);
+      if (vx < 0) {
+        const double mu = hij * vx / (r * r + 0.01 * hij * hij);
+        Pi = (-phys.av_alpha * 0.5 * (ci + e.sound_speed(ps.rho[j])) * mu + phys.av_beta * mu * mu) /
+             (0.5 * (ps.rho[i] + ps.rho[j]));
+      }
+      const V3 t = -mj * (pri + ps.p[j] / (ps.rho[j] * ps.rho[j]) + Pi) * gradW;
+      a += t;
+      a_abs += t.cwiseAbs();
+    }
+    // The tolerance of the 2D comparison above (two summation orders).
+    constexpr double tol = 1e-12;
+    for (int d = 0; d < 3; ++d)
+      ASSERT_LE(std::abs(ps.a[i][d] - a[d]), tol * (a_abs[d] + std::abs(g[d]))) << "a_" << d << " of " << i;
+    ASSERT_LE(std::abs(ps.drho[i] - dr), tol * dr_abs) << "drho of " << i;
+  }
+  EXPECT_GT(mixed, 100u) << "the scene should pair particles of different levels";
+}

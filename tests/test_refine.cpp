@@ -100,7 +100,6 @@ PS fluid(std::uint64_t seed, double rho_amp = 0.01) {
       ps.p[k] = e.pressure(ps.rho[k]);
       ps.vh[k] = ps.v[k];
       ps.rhoh[k] = ps.rho[k];
-      ps.vvisc[k] = ps.v[k];
     }
   ps.n_owned = ps.size();
   return ps;

@@ -101,7 +101,6 @@ PS fluid(std::uint64_t seed, double rho_amp = 0.01) {
         ps.p[q] = e.pressure(ps.rho[q]);
         ps.vh[q] = ps.v[q];
         ps.rhoh[q] = ps.rho[q];
-        ps.vvisc[q] = ps.v[q];
         ps.cost[q] = 1;
       }
   ps.n_owned = ps.size();

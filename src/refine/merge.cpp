@@ -130,8 +130,7 @@ void apply(ParticleSet<Dim>& ps, const std::vector<Made<Dim>>& made, std::vector
     ps.level[i] = static_cast<std::uint8_t>(ps.level[i] - 1);
     ps.vh[i] = q.v;
     ps.rhoh[i] = q.rho;
-    ps.vvisc[i] = q.v;
-    ps.cost[i] = q.cost;
+    ps.cost[i] = static_cast<float>(q.cost);
     ps.calm[i] = 0;
     stats.kinetic_change += q.dke;
     for (std::size_t e = 0; e < 3; ++e) stats.angular_change[e] += q.dL[e];

@@ -217,7 +217,6 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
       ps.p[i] = eos.pressure(D.rho);
       ps.vh[i] = ps.v[n];
       ps.rhoh[i] = D.rho;
-      ps.vvisc[i] = ps.v[n];
       if (ps.calm_on) ps.calm[i] = 0;  // a daughter starts its calm count afresh
       // v, a, drho, kind: the parent's (copied).
     }

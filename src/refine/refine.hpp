@@ -32,7 +32,7 @@
 //   integrator a_d = a_n, drho_d = drho_n (copied: the next step's first
 //              half-kick, v^{n+1/2} = v^n + dt/2 a^n, uses them, so a daughter
 //              starts with its parent's rates until its first evaluation);
-//              vh_d = v_d, rhoh_d = rho_d, vvisc_d = v_d. Every other field
+//              vh_d = v_d, rhoh_d = rho_d. Every other field
 //              (kind, and any field added later) is copied from the parent.
 //   Meant for a synchronised state (after the closing kick, before the next
 //   kick_drift): x, v, rho, p, a, drho at the same time level; vh and rhoh
