@@ -298,3 +298,12 @@ set_tests_properties(merge_level2_counts PROPERTIES FIXTURES_REQUIRED "merge_lev
 add_test(NAME tank_at_rest_long COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tank_at_rest.sh $<TARGET_FILE:splitsph>
                                         ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/cases/tank_at_rest_long.yaml 100000)
 set_tests_properties(tank_at_rest_long PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "slow;system")
+
+# tools/paper_report end to end (22 short runs of the paper's variants and
+# the report, about 85 s on 2 cores): the README's speed-against-error report
+# keeps running. The tool exits non-zero when a run, a figure or the report
+# could not be made.
+add_test(NAME paper_report COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/paper_report
+                                   --out ${CMAKE_CURRENT_BINARY_DIR}/paper_report --force --jobs 2
+                                   --binary $<TARGET_FILE:splitsph>)
+set_tests_properties(paper_report PROPERTIES PROCESSORS 2 TIMEOUT 900 LABELS "system;slow")
