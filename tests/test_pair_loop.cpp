@@ -74,8 +74,12 @@ PS scene(std::uint32_t seed) {
 // --- the reference ---------------------------------------------------------
 
 /// grad_i W_ij = x_ij F(r, h) of the 2D cubic spline, from dW/dq.
+/// The cubic spline's F = (dW/dr) / r in Dim dimensions, from its formula
+/// (sigma_2 = 10/(7 pi), sigma_3 = 1/pi).
+template <int Dim = 2>
 double ref_F(double r, double h) {
-  const double q = r / h, s = 10.0 / (7.0 * std::numbers::pi) / (h * h);
+  const double sigma = Dim == 2 ? 10.0 / (7.0 * std::numbers::pi) : 1.0 / std::numbers::pi;
+  const double q = r / h, s = sigma / std::pow(h, Dim);
   double dWdq = 0;
   if (q < 1)
     dWdq = s * (-3.0 * q + 2.25 * q * q);
@@ -269,16 +273,6 @@ TEST(PairLoop, SceneCoversCornersAndLevels) {
 namespace {
 using V3 = sph::Vec<3>;
 using PS3 = sph::ParticleSet<3>;
-
-double ref_F3(double r, double h) {
-  const double q = r / h, s = 1.0 / std::numbers::pi / (h * h * h);
-  double dWdq = 0;
-  if (q < 1)
-    dWdq = s * (-3.0 * q + 2.25 * q * q);
-  else if (q < 2)
-    dWdq = s * (-0.75 * (2 - q) * (2 - q));
-  return dWdq / h / r;
-}
 }  // namespace
 
 TEST(PairLoop, MatchesBruteForce3DMixedLevels) {
@@ -335,7 +329,7 @@ TEST(PairLoop, MatchesBruteForce3DMixedLevels) {
       const double r = xij.norm(), hij = 0.5 * (ps.h[i] + ps.h[j]);
       if (r >= 2 * hij) continue;
       mixed += ps.h[j] != ps.h[i];
-      const V3 gradW = xij * ref_F3(r, hij);
+      const V3 gradW = xij * ref_F<3>(r, hij);
       const double mj = ps.m[j];
       const double tc = mj * (ps.v[i] - ps.v[j]).dot(gradW);
       dr += tc;

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -40,6 +42,45 @@ double crossings_before_guard(const sph::app::Runner<Dim>& r) {
   return allreduce(static_cast<double>(r.wall_crossings()), MPI_SUM);
 }
 
+/// Runs a periodic case for `steps` steps and asserts that every component
+/// of the total momentum stays within 1e-12 of sum m|v| of its start, and
+/// that the kinetic content changes (the shear layers interact: not a
+/// uniform drift). Sets the wall crossings counted before the guard.
+template <int Dim>
+void periodic_momentum_run(const char* text, int steps, double& crossings) {
+  sph::mpi::Comm comm;
+  const auto cfg = sph::parse_case(text, "periodic.yaml", {});
+  sph::app::Runner<Dim> r(comm, cfg, quiet());
+  r.initialise();
+  // Momentum (Dim components) and sum m|v|, over all ranks.
+  auto momentum = [&](double& mv_abs) {
+    double p[Dim + 1] = {};
+    const auto& ps = r.particles();
+    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+      for (int d = 0; d < Dim; ++d) p[d] += ps.m[i] * ps.v[i][d];
+      p[Dim] += ps.m[i] * ps.v[i].norm();
+    }
+    MPI_Allreduce(MPI_IN_PLACE, p, Dim + 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+    mv_abs = p[Dim];
+    std::array<double, Dim> out;
+    for (int d = 0; d < Dim; ++d) out[static_cast<std::size_t>(d)] = p[d];
+    return out;
+  };
+  double scale = 0;
+  const auto p0 = momentum(scale);
+  double ke_change = 0;
+  for (int s = 0; s < steps; ++s) {
+    r.step();
+    double sc = 0;
+    const auto p = momentum(sc);
+    for (std::size_t d = 0; d < Dim; ++d)
+      ASSERT_LT(std::abs(p[d] - p0[d]), 1e-12 * scale) << "step " << s << " axis " << d;
+    ke_change = std::max(ke_change, std::abs(sc - scale));
+  }
+  EXPECT_GT(ke_change, 1e-3 * scale);
+  crossings = crossings_before_guard(r);
+}
+
 }  // namespace
 
 // Pair forces are antisymmetric term by term (same operands, commutative
@@ -57,35 +98,8 @@ blocks:
   - {shape: rectangle, lower: [0, 0], upper: [1, 0.5], velocity: [1.0, 0.2]}
   - {shape: rectangle, lower: [0, 0.5], upper: [1, 1], velocity: [-0.6, -0.5]}
 )";
-  sph::mpi::Comm comm;
-  const auto cfg = sph::parse_case(text, "periodic.yaml", {});
-  sph::app::Runner<2> r(comm, cfg, quiet());
-  r.initialise();
-  auto momentum = [&](double& mv_abs) {
-    double p[3] = {0, 0, 0};
-    const auto& ps = r.particles();
-    for (std::size_t i = 0; i < ps.n_owned; ++i) {
-      p[0] += ps.m[i] * ps.v[i][0];
-      p[1] += ps.m[i] * ps.v[i][1];
-      p[2] += ps.m[i] * ps.v[i].norm();
-    }
-    MPI_Allreduce(MPI_IN_PLACE, p, 3, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
-    mv_abs = p[2];
-    return std::array<double, 2>{p[0], p[1]};
-  };
-  double scale = 0;
-  const auto p0 = momentum(scale);
-  double ke_change = 0;
-  for (int s = 0; s < 300; ++s) {
-    r.step();
-    double sc = 0;
-    const auto p = momentum(sc);
-    ASSERT_LT(std::abs(p[0] - p0[0]), 1e-12 * scale) << "step " << s;
-    ASSERT_LT(std::abs(p[1] - p0[1]), 1e-12 * scale) << "step " << s;
-    ke_change = std::max(ke_change, std::abs(sc - scale));
-  }
-  // The shear layers interact: the test is not trivially a uniform drift.
-  EXPECT_GT(ke_change, 1e-3 * scale);
+  double crossings = 0;
+  periodic_momentum_run<2>(text, 300, crossings);
 }
 
 // The same in 3D, periodic on all three axes (the images come from the
@@ -103,34 +117,9 @@ blocks:
   - {shape: box, lower: [0, 0, 0], upper: [1, 1, 0.5], velocity: [1.0, 0.2, -0.3]}
   - {shape: box, lower: [0, 0, 0.5], upper: [1, 1, 1], velocity: [-0.6, -0.5, 0.4]}
 )";
-  sph::mpi::Comm comm;
-  const auto cfg = sph::parse_case(text, "periodic3d.yaml", {});
-  sph::app::Runner<3> r(comm, cfg, quiet());
-  r.initialise();
-  auto momentum = [&](double& mv_abs) {
-    double p[4] = {0, 0, 0, 0};
-    const auto& ps = r.particles();
-    for (std::size_t i = 0; i < ps.n_owned; ++i) {
-      for (int d = 0; d < 3; ++d) p[d] += ps.m[i] * ps.v[i][d];
-      p[3] += ps.m[i] * ps.v[i].norm();
-    }
-    MPI_Allreduce(MPI_IN_PLACE, p, 4, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
-    mv_abs = p[3];
-    return std::array<double, 3>{p[0], p[1], p[2]};
-  };
-  double scale = 0;
-  const auto p0 = momentum(scale);
-  double ke_change = 0;
-  for (int s = 0; s < 150; ++s) {
-    r.step();
-    double sc = 0;
-    const auto p = momentum(sc);
-    for (int d = 0; d < 3; ++d)
-      ASSERT_LT(std::abs(p[d] - p0[d]), 1e-12 * scale) << "step " << s << " axis " << d;
-    ke_change = std::max(ke_change, std::abs(sc - scale));
-  }
-  EXPECT_GT(ke_change, 1e-3 * scale);
-  EXPECT_EQ(crossings_before_guard(r), 0.0);
+  double crossings = 0;
+  periodic_momentum_run<3>(text, 150, crossings);
+  EXPECT_EQ(crossings, 0.0);
 }
 
 // After settling (alpha = 0.5, see cases/hydrostatic.yaml) the pressure of
