@@ -15,18 +15,26 @@ namespace sph {
 /// x^e: by multiplications where e is an integer (or a half-integer, with
 /// one sqrt) in [0, 16], the Tait law's usual case (gamma = 7: x^7, and
 /// x^3 for the sound speed), else std::pow (7.6 % of a dam-break step).
+/// The test for a whole 2e is an integer conversion, not std::floor: with
+/// the portable x86-64 flags (no SSE4.1 round) the two floors per call cost
+/// a third of the equation of state (callgrind, 2D dam break: a kick 109 ->
+/// 77 instructions per particle, the pair loop's p/rho^2 and c 87 -> 54 per
+/// entry, the whole step 2.8 % fewer). The same multiplications as before.
 inline double tait_pow(double x, double e) {
-  const double twice = 2.0 * e;
-  if (e >= 0 && e <= 16 && twice == std::floor(twice)) {
-    auto n = static_cast<unsigned>(e);
-    double r = 1.0, b = x;
-    while (n) {
-      if (n & 1u) r *= b;
-      b *= b;
-      n >>= 1u;
+  if (e >= 0 && e <= 16) {
+    const double twice = 2.0 * e;
+    const auto n2 = static_cast<unsigned>(twice);
+    if (static_cast<double>(n2) == twice) {
+      unsigned n = n2 >> 1u;
+      double r = 1.0, b = x;
+      while (n) {
+        if (n & 1u) r *= b;
+        b *= b;
+        n >>= 1u;
+      }
+      if (n2 & 1u) r *= std::sqrt(x);
+      return r;
     }
-    if (twice != 2.0 * std::floor(e)) r *= std::sqrt(x);
-    return r;
   }
   return std::pow(x, e);
 }

@@ -309,9 +309,11 @@ class PairLoop {
               if (r2 >= R2) continue;
               j = o[jk];
             } else {
+              // The same test on the fields in place, before h_j is read.
               j = o[jk];
               dx = xi - xs[j];
               r2 = dx.squaredNorm();
+              if (r2 >= R2) continue;
             }
             if constexpr (Shift) {
               // Concentration C(x) = sum_j V_j W(x - x_j, h_j), each particle

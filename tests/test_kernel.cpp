@@ -97,6 +97,27 @@ TEST(Eos, TaitPowMatchesPow) {
   }
   EXPECT_EQ(sph::tait_pow(1.1, 7.3), std::pow(1.1, 7.3));
   EXPECT_EQ(sph::tait_pow(1.1, 17.0), std::pow(1.1, 17.0));
+  EXPECT_EQ(sph::tait_pow(1.1, 16.5), std::pow(1.1, 16.5));
+  EXPECT_EQ(sph::tait_pow(1.1, -1.0), std::pow(1.1, -1.0));
+  EXPECT_EQ(sph::tait_pow(1.1, 7.0 + 1e-15), std::pow(1.1, 7.0 + 1e-15));
+  EXPECT_TRUE(std::isnan(sph::tait_pow(1.1, std::numeric_limits<double>::quiet_NaN())));
+}
+
+TEST(Eos, TaitPowIsRepeatedSquaring) {
+  // Every half-integer exponent in [0, 16] takes the multiplications, in the
+  // order of binary exponentiation (x^7 = (x * x^2) * x^4), to the bit: the
+  // results of a run do not depend on how the exponent is recognised.
+  for (int n2 = 0; n2 <= 32; ++n2) {
+    for (double x = 0.5; x <= 2.0; x += 0.0731) {
+      double r = 1.0, b = x;
+      for (unsigned n = static_cast<unsigned>(n2) / 2; n; n >>= 1u) {
+        if (n & 1u) r *= b;
+        b *= b;
+      }
+      if (n2 % 2) r *= std::sqrt(x);
+      EXPECT_EQ(sph::tait_pow(x, 0.5 * n2), r) << x << "^" << 0.5 * n2;
+    }
+  }
   sph::TaitEos eos;
   eos.c0 = 30;
   EXPECT_NEAR(eos.pressure(1010), eos.B() * (std::pow(1.01, 7.0) - 1), 1e-12 * eos.B());
