@@ -297,24 +297,13 @@ class PairLoop {
           candidates += e - b;
           for (std::uint32_t jk = b; jk < e; ++jk) {
             if (jk == static_cast<std::uint32_t>(k)) continue;
-            V dx;
-            double r2;
-            std::uint32_t j;
-            if constexpr (kOrderedX) {
-              // R = h_i + H >= h_i + h_j = 2 h_ij (2 H >= 2 h_j with
-              // shifting), rounded alike: exactly the pairs both tests
-              // below reject, rejected before any field of j is read.
-              dx = xi - xo[jk];
-              r2 = dx.squaredNorm();
-              if (r2 >= R2) continue;
-              j = o[jk];
-            } else {
-              // The same test on the fields in place, before h_j is read.
-              j = o[jk];
-              dx = xi - xs[j];
-              r2 = dx.squaredNorm();
-              if (r2 >= R2) continue;
-            }
+            // R = h_i + H >= h_i + h_j = 2 h_ij (2 H >= 2 h_j with
+            // shifting), rounded alike: exactly the pairs both tests below
+            // reject, rejected before h_j (in 3D: any field of j) is read.
+            const V dx = xi - (kOrderedX ? xo[jk] : xs[o[jk]]);
+            const double r2 = dx.squaredNorm();
+            if (r2 >= R2) continue;
+            const std::uint32_t j = o[jk];
             if constexpr (Shift) {
               // Concentration C(x) = sum_j V_j W(x - x_j, h_j), each particle
               // with its own kernel: ~1 across a jump of h too (the kernels
