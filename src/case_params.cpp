@@ -37,6 +37,7 @@ Params make_params(const CaseConfig& c) {
   for (const ZoneSpec& z : R.zones) p.zones.push_back(Zone{z.lower, z.upper});
   p.epsilon = R.epsilon;
   p.alpha = R.alpha;
+  p.linear_density = R.density == "linear";
   p.seed = R.seed;
   p.max_level = std::min(R.max_level, ids::kMaxLevel);
   p.d_ref0 = c.dx;

@@ -41,7 +41,9 @@ PhysicsParams make_physics_params(const CaseConfig& c, const Walls<Dim>& walls) 
   if (c.shifting.enabled) {
     p.shift_A = c.shifting.coefficient;
     p.shift_h_over_dx = c.h_over_dx;
+    p.shift_surface = c.shifting.surface_tangential;
   }
+  p.kernel_correction = c.kernel_correction;
   if (c.repulsion.enabled) {
     for (int d = 0; d < Dim; ++d)
       for (int s = 0; s < 2; ++s)

@@ -460,7 +460,15 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
     c.shifting.enabled = ps.boolean("enabled", false);
     c.shifting.coefficient = ps.number(
         "coefficient", c.cfl * c.mach, [](double v) { return v > 0 && v <= 0.1; }, "0 < coefficient <= 0.1");
+    c.shifting.surface_tangential =
+        ps.choice("free_surface", std::string("none"), {"none", "tangential"}) == "tangential";
     ps.finish();
+  }
+
+  {  // kernel-gradient correction of the pressure term
+    Section kc = top.sub("kernel_correction");
+    c.kernel_correction = kc.boolean("enabled", false);
+    kc.finish();
   }
 
   {  // refinement
@@ -474,6 +482,7 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
     R.alpha = r.number(
         "alpha", 0.7, [](double v) { return v > 0 && v <= 1; }, "0 < alpha <= 1");
     R.pattern = r.choice("pattern", std::string("aligned"), {"aligned", "random_rotation"});
+    R.density = r.choice("density", std::string("shepard"), {"shepard", "linear"});
     R.seed = static_cast<std::uint64_t>(r.integer(
         "seed", 12345, [](std::int64_t v) { return v >= 0; }, ">= 0"));
     R.max_level = static_cast<int>(r.integer(

@@ -89,8 +89,13 @@ struct CaseConfig {
   /// Particle shifting (Sun et al. 2017, delta+-SPH), off by default.
   struct Shifting {
     bool enabled = false;
-    double coefficient = 0;  ///< A of dr = -A (2h)^2 grad C; default cfl * mach
+    double coefficient = 0;           ///< A of dr = -A (2h)^2 grad C; default cfl * mach
+    bool surface_tangential = false;  ///< free_surface: tangential (true) | none
   } shifting;
+
+  /// Kernel-gradient correction of the pressure term (Bonet & Lok 1999) for
+  /// the particles with a full support, off by default.
+  bool kernel_correction = false;
 
   double t_end = 0;
   double cfl = 0.2;
@@ -105,6 +110,7 @@ struct CaseConfig {
     std::vector<ZoneSpec> zones;
     double epsilon = 0.55, alpha = 0.7;
     std::string pattern = "aligned";
+    std::string density = "shepard";  ///< shepard (the paper's eq. 5) | linear
     std::uint64_t seed = 12345;
     int max_level = 1;
     int every = 1;  ///< steps between refinement waves

@@ -20,6 +20,12 @@
 //                           of the wall ghosts' pressure extrapolation)
 //                antuono:   psi_ij - (<grad rho>_i^L + <grad rho>_j^L), the renormalised
 //                           gradient of a first pass                      (Antuono et al. 2010, 2012)
+//   kernel       with kernel_correction, for the particles with a full support (Shepard sum
+//   correction   sum_j V_j W(x_i - x_j, h_j) >= 0.95, each neighbour's own kernel) the pressure
+//   (optional)   term is replaced by -(1/rho_i) sum_j V_j (p_j - p_i) L_i grad_i W_ij,
+//                L_i = [sum_j V_j x_ji (x) grad_i W_ij]^-1 (Bonet & Lok 1999): exact for a
+//                linear pressure field on any arrangement and across a jump of h; the free
+//                surface keeps the symmetric form (its p_i term is the surface condition)
 //   wall         + D ((r0/y)^4 - (r0/y)^2) / y  along the inward normal of each wall plane
 //   repulsion    closer than r0 = distance * d_i (d_i the particle's spacing; Monaghan 1994's
 //                Lennard-Jones form with the soft exponents 4, 2): zero on any lattice whose
@@ -71,6 +77,15 @@ struct PhysicsParams {
   double shift_h_over_dx = 1.3;      ///< d_ij = h_ij / (h/dx): the spacing of the tensile term
   double shift_full_support = 0.95;  ///< Shepard sum sum_j W_ij V_j below which no shift (surface)
   double shift_max = 0.1;            ///< |dr| <= shift_max h_i
+  /// Near the free surface (Shepard sum in [shift_surface_min, shift_full_support))
+  /// shift by the part of dr tangential to the surface (Sun et al. 2017), the normal
+  /// n_i = -grad C_i / |grad C_i| from the support pass; false: no shift there.
+  bool shift_surface = false;
+  double shift_surface_min = 0.5;
+  /// Kernel-gradient correction of the pressure term for particles with a full
+  /// support (see the header); momentum is then conserved only to the order of
+  /// the correction (the pairs are no longer antisymmetric).
+  bool kernel_correction = false;
 };
 
 /// Time-step limits gathered by the pair loop (local to a rank).
@@ -117,6 +132,7 @@ class PairLoop {
       wd_.resize(ps.size());
       for (std::size_t k = 0; k < ps.size(); ++k) wd_[k] = Kernel::W(ps.h[k] / phys.shift_h_over_dx, ps.h[k]);
     }
+    if (phys.kernel_correction || (phys.shift_A > 0 && phys.shift_surface)) support(ps, phys);
     if (phys.diffusion == Diffusion::Antuono) {
       density_gradient(ps);
       if (share_gradient) share_gradient();
@@ -134,20 +150,28 @@ class PairLoop {
     return {};
   }
 
+  /// Kernel correction: whether owned particle i took the corrected pressure
+  /// term at the last evaluation (a full support).
+  bool corrected(std::size_t i) const { return i < full_.size() && full_[i]; }
+
  private:
   template <Diffusion DD>
   StepLimits dispatch(ParticleSet<Dim>& ps, const PhysicsParams& phys, const V& g, const TaitEos& eos,
                       bool av, bool lam) {
-    if (phys.shift_A > 0) return dispatch2<DD, true>(ps, phys, g, eos, av, lam);
-    return dispatch2<DD, false>(ps, phys, g, eos, av, lam);
+    if (phys.kernel_correction) {
+      if (phys.shift_A > 0) return dispatch2<DD, true, true>(ps, phys, g, eos, av, lam);
+      return dispatch2<DD, false, true>(ps, phys, g, eos, av, lam);
+    }
+    if (phys.shift_A > 0) return dispatch2<DD, true, false>(ps, phys, g, eos, av, lam);
+    return dispatch2<DD, false, false>(ps, phys, g, eos, av, lam);
   }
-  template <Diffusion DD, bool Shift>
+  template <Diffusion DD, bool Shift, bool Kgc>
   StepLimits dispatch2(ParticleSet<Dim>& ps, const PhysicsParams& phys, const V& g, const TaitEos& eos,
                        bool av, bool lam) {
-    if (av && lam) return run<true, true, DD, Shift>(ps, phys, g, eos);
-    if (av) return run<true, false, DD, Shift>(ps, phys, g, eos);
-    if (lam) return run<false, true, DD, Shift>(ps, phys, g, eos);
-    return run<false, false, DD, Shift>(ps, phys, g, eos);
+    if (av && lam) return run<true, true, DD, Shift, Kgc>(ps, phys, g, eos);
+    if (av) return run<true, false, DD, Shift, Kgc>(ps, phys, g, eos);
+    if (lam) return run<false, true, DD, Shift, Kgc>(ps, phys, g, eos);
+    return run<false, false, DD, Shift, Kgc>(ps, phys, g, eos);
   }
 
   /// 3D: a copy of the positions in (cell, id) order for the candidate
@@ -217,7 +241,68 @@ class PairLoop {
     }
   }
 
-  template <bool AV, bool Laminar, Diffusion DD, bool Shift>
+  /// The support pass (kernel correction, surface shifting), per owned particle:
+  /// the Shepard sum S_i = sum_j V_j W(x_ij, h_j) (each neighbour's own kernel,
+  /// the particle itself included: ~1 across a jump of h, where the mean-h sum
+  /// is not), and from it
+  ///  - kernel correction: L_i = [sum_j V_j x_ji (x) grad_i W(x_ij, h_ij)]^-1 where
+  ///    S_i >= shift_full_support and det L_i^-1 >= 0.25 (full support), else
+  ///    the particle keeps the symmetric pressure term;
+  ///  - surface shifting: the unit normal n_i = -grad C_i / |grad C_i|,
+  ///    grad C_i = sum_j V_j grad_i W(x_ij, h_j), where S_i < shift_full_support.
+  void support(const ParticleSet<Dim>& ps, const PhysicsParams& phys) {
+    const auto& ord = cells_->order();
+    const auto n = static_cast<std::int64_t>(ord.size());
+    const std::uint32_t* o = ord.data();
+    const V* x = ps.x.data();
+    const double *h = ps.h.data(), *m = ps.m.data(), *rho = ps.rho.data();
+    const std::size_t n_owned = ps.n_owned;
+    const bool kgc = phys.kernel_correction;
+    const bool surface = phys.shift_A > 0 && phys.shift_surface;
+    if (kgc) {
+      L_.resize(n_owned);
+      full_.resize(n_owned);
+    }
+    if (surface) normal_.resize(n_owned);
+#pragma omp parallel for schedule(static)
+    for (std::int64_t k = 0; k < n; ++k) {
+      const std::uint32_t i = o[k];
+      if (i >= n_owned) continue;
+      const V xi = x[i];
+      const double hi = h[i];
+      M A = M::Zero();
+      V gradC = V::Zero();
+      double shep = Kernel::W(0.0, hi) * m[i] / rho[i];
+      cells_->for_each_range(xi, 2.0 * cells_->h_bound(xi), [&](std::uint32_t b, std::uint32_t e) {
+        for (std::uint32_t jk = b; jk < e; ++jk) {
+          if (jk == static_cast<std::uint32_t>(k)) continue;
+          const std::uint32_t j = o[jk];
+          const V dx = xi - x[j];
+          const double r2 = dx.squaredNorm();
+          const double hj = h[j], Vj = m[j] / rho[j];
+          if (r2 < 4.0 * hj * hj) {
+            const double r = std::sqrt(r2);
+            shep += Kernel::W(r, hj) * Vj;
+            gradC += (Kernel::F(r, hj) * Vj) * dx;
+          }
+          const double hij = 0.5 * (hi + hj);
+          if (kgc && r2 < 4.0 * hij * hij)
+            A.noalias() -= ((Kernel::F(std::sqrt(r2), hij) * Vj) * dx) * dx.transpose();
+        }
+      });
+      const bool full = shep >= phys.shift_full_support;
+      if (kgc) {
+        full_[i] = full && A.determinant() >= 0.25;
+        L_[i] = full_[i] ? M(A.inverse()) : M(M::Identity());
+      }
+      if (surface) {
+        const double len = gradC.norm();
+        normal_[i] = !full && len > 0 ? V(-gradC / len) : V(V::Zero());
+      }
+    }
+  }
+
+  template <bool AV, bool Laminar, Diffusion DD, bool Shift, bool Kgc>
   StepLimits run(ParticleSet<Dim>& ps, const PhysicsParams& phys, const V& g, const TaitEos& eos) {
     if (scratch_.size() < static_cast<std::size_t>(omp_get_max_threads()))
       scratch_.resize(static_cast<std::size_t>(omp_get_max_threads()));
@@ -228,7 +313,7 @@ class PairLoop {
     const std::uint32_t* o = ord.data();
     const V *xs = ps.x.data(), *vs = ps.v.data(), *vvs = ps.vvisc.data();
     const double *ms = ps.m.data(), *hs = ps.h.data(), *rhos = ps.rho.data();
-    const double *prs = pr_.data(), *cs = c_.data(), *wds = wd_.data();
+    const double *prs = pr_.data(), *cs = c_.data(), *wds = wd_.data(), *ps_p = ps.p.data();
     const V* grads = ps.grad_rho.data();
     const V* xo = xo_.data();
     const auto n_owned = static_cast<std::uint32_t>(ps.n_owned);
@@ -266,6 +351,8 @@ class PairLoop {
         V gi = V::Zero();
         if constexpr (DD == Diffusion::Antuono) gi = grads[i];
         V acc = V::Zero();
+        V acc_p = V::Zero(), grad_p = V::Zero();  // kernel correction: the two pressure terms
+        const double p_i = ps_p[i];
         double drho = 0.0, diff = 0.0, mu_max = 0.0, shepard = 0.0;
         V gradC = V::Zero();
         std::uint32_t candidates = 0;
@@ -344,13 +431,25 @@ class PairLoop {
                                               alpha, beta, mu_abs);
               mu_max = std::max(mu_max, mu_abs);
             }
-            acc -= (mj * (pri + prs[j] + pi) * F) * dx;
+            if constexpr (Kgc) {
+              acc_p -= (mj * (pri + prs[j]) * F) * dx;
+              acc -= (mj * pi * F) * dx;
+              grad_p += (mj / rhos[j] * (ps_p[j] - p_i) * F) * dx;
+            } else {
+              acc -= (mj * (pri + prs[j] + pi) * F) * dx;
+            }
             if constexpr (Laminar) {
               const double rhoj = rhos[j];
               acc += (mj * (rho_nu * (rhoi + rhoj)) * r2 * F / (rhoi * rhoj * (r2 + 0.01 * hij * hij))) *
                      (vi - (j >= n_local ? vvs[j - n_local] : vs[j]));
             }
           }
+        }
+        if constexpr (Kgc) {
+          if (full_[i])
+            acc -= (L_[i] * grad_p) / rhoi;
+          else
+            acc += acc_p;
         }
         acc += g;
         if (repel) {
@@ -370,6 +469,13 @@ class PairLoop {
           V dr = V::Zero();
           if (shepard >= phys.shift_full_support) {
             dr = (-phys.shift_A * 4.0 * hi * hi) * gradC;
+            const double len = dr.norm(), cap = phys.shift_max * hi;
+            if (len > cap) dr *= cap / len;
+          } else if (phys.shift_surface && shepard >= phys.shift_surface_min) {
+            // Near the free surface: the tangential part only, so that the
+            // surface layers are regularised along it without being pushed out.
+            const V nrm = normal_[i];
+            dr = (-phys.shift_A * 4.0 * hi * hi) * (gradC - gradC.dot(nrm) * nrm);
             const double len = dr.norm(), cap = phys.shift_max * hi;
             if (len > cap) dr *= cap / len;
           }
@@ -409,6 +515,10 @@ class PairLoop {
   const CellList<Dim>* cells_ = nullptr;
   std::vector<double> pr_, c_, wd_;  ///< per entry: p/rho^2, sound speed, the shifting's W(d_j)
   std::vector<V> xo_;                ///< 3D: positions in (cell, id) order (kOrderedX)
+  // The support pass, per owned particle (kernel correction, surface shifting).
+  std::vector<M> L_;                ///< the correction matrix (identity where not full)
+  std::vector<std::uint8_t> full_;  ///< full support: the corrected pressure term
+  std::vector<V> normal_;           ///< unit surface normal where not full (0: none)
 };
 
 }  // namespace sph

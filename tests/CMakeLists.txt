@@ -230,6 +230,16 @@ set(SPLITSPH_DIFF_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set
     --set output.diagnostics_every=50)
 invariance_series(diffusion SPLITSPH_DIFF_ARGS "" np1 np2 np3 threads2)
 
+# The kernel-gradient correction (its support pass over owned, halo and
+# ghost entries), the tangential shift at the free surface and the linear
+# density of the daughters keep it too: the dynamic dam break with all three.
+set(SPLITSPH_KGC_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set refinement.mode=dynamic
+    --set kernel_correction.enabled=true --set particle_shifting.enabled=true
+    --set particle_shifting.free_surface=tangential --set refinement.density=linear
+    --set density_diffusion.model=fourtakas --set time.max_steps=800 --set output.snapshot_every=100
+    --set output.diagnostics_every=50)
+invariance_series(correction SPLITSPH_KGC_ARGS "" np1 np3 threads2)
+
 # Coarsening keeps the answer rank- and thread-independent: the dam break
 # with the zone criterion over the right half of the column (540 splits at
 # the first step) and merging outside it (min_steps 50): the daughters that

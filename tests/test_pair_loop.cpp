@@ -354,3 +354,111 @@ TEST(PairLoop, MatchesBruteForce3DMixedLevels) {
   }
   EXPECT_GT(mixed, 100u) << "the scene should pair particles of different levels";
 }
+
+// --- the kernel-gradient correction (kernel_correction) ---------------------
+
+namespace {
+
+/// Parents on the lattice (i + 1/2) dx of the box, a strip of columns 4..7
+/// split into daughters on the half-spacing lattice (h 0.7 h0, m/4), every
+/// position jittered by up to 0.1 of its spacing; m = rho0 V, so that the
+/// Shepard sum is ~1 everywhere behind the walls' ghosts.
+PS refined_strip(std::uint32_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const auto e = eos();
+  PS ps;
+  auto add = [&](const V& x, double d, double h, int level) {
+    const std::size_t k = ps.size();
+    ps.resize(k + 1);
+    ps.x[k] = x + 0.1 * d * V(u(rng), u(rng));
+    ps.v[k] = V::Zero();
+    ps.id[k] = (k * 7919) % 100003;
+    ps.level[k] = static_cast<std::uint8_t>(level);
+    ps.h[k] = h;
+    ps.m[k] = e.rho0 * d * d;
+    ps.kind[k] = static_cast<std::uint8_t>(sph::Kind::Fluid);
+  };
+  for (int i = 0; i < kNx; ++i)
+    for (int j = 0; j < kNy; ++j) {
+      const V c((i + 0.5) * kDx, (j + 0.5) * kDx);
+      if (i < 4 || i > 7) {
+        add(c, kDx, kH0, 0);
+      } else {
+        for (int q = 0; q < 4; ++q)
+          add(c + 0.25 * kDx * V(q & 1 ? 1 : -1, q & 2 ? 1 : -1), 0.5 * kDx, 0.7 * kH0, 1);
+      }
+    }
+  ps.n_owned = ps.size();
+  ps.n_halo = 0;
+  return ps;
+}
+
+/// The pressure acceleration of every owned particle in p = p0 + G.x (every
+/// entry, the ghosts too), v = 0 and g = 0: exactly -G/rho_i where corrected.
+struct LinearPressure {
+  std::vector<double> err;  ///< |a_i + G/rho_i| / (|G|/rho_i)
+  std::vector<bool> corrected;
+  std::vector<std::uint8_t> level;
+};
+
+LinearPressure linear_pressure(bool correction) {
+  const auto e = eos();
+  const auto walls = box();
+  PS ps = refined_strip(77);
+  const double range = 2 * kH0;
+  sph::add_wall_ghosts(ps, walls, range, e, V(0, 0));
+  const V G(700.0, -9810.0);
+  const double p0 = 2.0e4;  // positive everywhere in the box
+  for (std::size_t k = 0; k < ps.size(); ++k) {
+    ps.p[k] = p0 + G.dot(ps.x[k]);
+    ps.rho[k] = e.density(ps.p[k]);
+  }
+  sph::CellList<2> cells;
+  cells.build(ps.x, ps.id, ps.h, ps.size(), V(-0.5, -0.5), 0.5 * range);
+  sph::PhysicsParams phys;
+  phys.av_alpha = 0.1;  // zero at rest: v = 0
+  phys.kernel_correction = correction;
+  sph::PairLoop<2> loop;
+  loop.evaluate(ps, cells, e, phys, V::Zero());
+  LinearPressure out;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    const V exact = -G / ps.rho[i];
+    out.err.push_back((ps.a[i] - exact).norm() / exact.norm());
+    out.corrected.push_back(loop.corrected(i));
+    out.level.push_back(ps.level[i]);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(PairLoop, KernelCorrectionExactForLinearPressureAcrossAJumpOfH) {
+  // Corrected: -G/rho_i to round-off for every particle with a full support
+  // (Shepard sum >= 0.95: behind the ghosts of the four walls, 191 of the
+  // 240 here; the jitter takes the others below it), daughters and parents
+  // alike, on a jittered lattice with a jump of h by 0.7 and of volume by 4. The sums are of terms ~p0/h ~
+  // 1e6 against |G| ~ 1e4, so round-off is ~1e-16 * 1e2 * (neighbours ~30) relative to |G|: 1e-10 leaves a
+  // wide margin; a wrong L, a missing ghost or a wrong p_j is off by percents.
+  const LinearPressure on = linear_pressure(true);
+  std::size_t n_corr = 0, n_daughters = 0;
+  double worst = 0;
+  for (std::size_t i = 0; i < on.err.size(); ++i) {
+    if (!on.corrected[i]) continue;
+    ++n_corr;
+    n_daughters += on.level[i] == 1;
+    worst = std::max(worst, on.err[i]);
+  }
+  EXPECT_GT(n_corr, on.err.size() / 2);
+  EXPECT_GT(n_daughters, 100u);
+  EXPECT_GT(n_corr - n_daughters, 30u);
+  EXPECT_LE(worst, 1e-10);
+  // The symmetric form on the same scene: its error at the jump of h is of
+  // order p0/(rho h) against |G|/rho, so far above any tolerance.
+  const LinearPressure off = linear_pressure(false);
+  double worst_off = 0;
+  for (double x : off.err) worst_off = std::max(worst_off, x);
+  EXPECT_GT(worst_off, 0.1);
+  std::printf("  linear pressure: corrected worst %.1e of |G|/rho (%zu particles), symmetric form %.2f\n",
+              worst, n_corr, worst_off);
+}

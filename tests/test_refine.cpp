@@ -309,6 +309,50 @@ TEST(Refine, CspmReproducesUniformDensity) {
   }
 }
 
+TEST(Refine, LinearDensityExactAtTheFreeSurface) {
+  // A density linear in depth, rho = rho0 (1 + 0.01 (0.6 - y)/0.6), and the
+  // top row split (the free surface at y = 0.6; the side walls and the floor
+  // more than a support away, so no ghost enters). refinement.density:
+  // linear reproduces the field at every daughter to round-off (terms of
+  // ~rho0, a 2x2 solve: ~1e-14 relative; 1e-12 leaves a margin); the
+  // Shepard estimate, a weighted mean over a support cut by the surface, is
+  // the field at the weights' centroid, deeper than the daughter: biased
+  // high by ~0.01 rho0 * (0.5 dx)/0.6 ~ 4e-4 relative at the top daughters.
+  PS base = fluid(7, 0.0);
+  const double rho0 = eos().rho0;
+  auto field = [&](const V& x) { return rho0 * (1 + 0.01 * (0.6 - x[1]) / 0.6); };
+  for (std::size_t i = 0; i < base.n_owned; ++i) {
+    base.rho[i] = field(base.x[i]);
+    base.p[i] = eos().pressure(base.rho[i]);
+  }
+  std::vector<std::uint32_t> parents;
+  for (std::uint32_t i = 0; i < base.n_owned; ++i)
+    if (base.x[i][1] > 0.55 && base.x[i][0] > 0.3 && base.x[i][0] < 0.7) parents.push_back(i);
+  ASSERT_EQ(parents.size(), 8u);
+  const auto w = tank();
+  for (const bool linear : {true, false}) {
+    rf::Params p = params();
+    p.linear_density = linear;
+    const PS ps = split_copy(base, parents, p, w);
+    double worst = 0, top = 0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+      if (ps.level[i] == 0) continue;
+      ++n;
+      const double e = std::abs(ps.rho[i] - field(ps.x[i])) / rho0;
+      worst = std::max(worst, e);
+      if (ps.x[i][1] > 0.58) top = std::max(top, e);
+    }
+    EXPECT_EQ(n, 32u);
+    if (linear)
+      EXPECT_LE(worst, 1e-12);
+    else
+      EXPECT_GT(top, 1e-4);
+    std::printf("  %s: worst relative error at the daughters %.1e (top row %.1e)\n",
+                linear ? "linear" : "shepard", worst, top);
+  }
+}
+
 TEST(Refine, CspmMatchesBruteForceAtEveryCellSize) {
   // Against a sum over every entry: the ball query misses no neighbour of a
   // rotated daughter, with cells of half, one and two h_max.

@@ -2,6 +2,7 @@
 // header for the pattern, the fields, the wall rule and the preconditions.
 #include "src/refine/refine.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -180,6 +181,7 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
     const auto& ord = cells.order();
     for (const V& x : xd) {
       double num = 0.0, den = 0.0;
+      V xw = V::Zero();  // sum_j w_j (x_j - x), w_j = V_j W_dj (linear_density)
       cells.for_each_range(x, 2.0 * cells.h_bound(x), [&](std::uint32_t b, std::uint32_t e) {
         for (std::uint32_t q = b; q < e; ++q) {
           const std::uint32_t j = ord[q];
@@ -189,12 +191,37 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
           const double W = Kernel::W(std::sqrt(r2), hj);
           num += ps.m[j] * W;
           den += ps.m[j] / ps.rho[j] * W;
+          if (p.linear_density) xw += (ps.m[j] / ps.rho[j] * W) * (ps.x[j] - x);
         }
       });
       if (!(den > 0))
         throw std::logic_error("refine::split: no neighbour at a daughter of particle id " +
                                std::to_string(ps.id[n]));
-      dau.push_back({x, num / den});
+      double rho_d = num / den;
+      if (p.linear_density) {
+        // Second pass over the same entries: the weighted moments about the
+        // centroid xbar = x + xw/den, then rho_d = rhobar + (x - xbar) . G.
+        const V xbar = x + xw / den;
+        const double rhobar = rho_d;
+        Eigen::Matrix<double, Dim, Dim> M = Eigen::Matrix<double, Dim, Dim>::Zero();
+        V bvec = V::Zero();
+        cells.for_each_range(x, 2.0 * cells.h_bound(x), [&](std::uint32_t b, std::uint32_t e) {
+          for (std::uint32_t q = b; q < e; ++q) {
+            const std::uint32_t j = ord[q];
+            const double hj = ps.h[j];
+            const double r2 = (x - ps.x[j]).squaredNorm();
+            if (r2 >= 4.0 * hj * hj) continue;
+            const double w = ps.m[j] / ps.rho[j] * Kernel::W(std::sqrt(r2), hj);
+            const V y = ps.x[j] - xbar;
+            M.noalias() += (w * y) * y.transpose();
+            bvec += (w * (ps.rho[j] - rhobar)) * y;
+          }
+        });
+        const double tr = M.trace() / Dim;
+        if (tr > 0 && M.determinant() > 1e-3 * std::pow(tr, Dim))
+          rho_d = rhobar + (x - xbar).dot(M.inverse() * bvec);
+      }
+      dau.push_back({x, rho_d});
     }
     accepted.push_back(n);
   }

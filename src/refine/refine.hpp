@@ -27,7 +27,18 @@
 //              summed in cell-list order (stencil cells in global
 //              lexicographic order, then id), so rho_d is bitwise the same on
 //              any decomposition. 0th-order consistent: a uniform rho is
-//              reproduced to round-off.
+//              reproduced to round-off. It is the weighted mean of rho_j with
+//              weights w_j = V_j W_dj, i.e. rho at the weights' centroid xbar
+//              for a linear field: where the support is truncated (a free
+//              surface) xbar lies deeper than x_d and rho_d is too large.
+//              With linear_density (refinement.density: linear) the linear
+//              moving-least-squares value instead:
+//                rho_d = rhobar + (x_d - xbar) . G,
+//                G = [sum_j w_j y_j y_j^T]^-1 sum_j w_j y_j (rho_j - rhobar),
+//                y_j = x_j - xbar,
+//              exact for a linear field on any support; G = 0 (the Shepard
+//              value) where the moment matrix is degenerate (det below
+//              1e-3 of (trace/Dim)^Dim: a line of neighbours, a lone pair).
 //   pressure   p_d = eos.pressure(rho_d)
 //   integrator a_d = a_n, drho_d = drho_n (copied: the next step's first
 //              half-kick, v^{n+1/2} = v^n + dt/2 a^n, uses them, so a daughter
@@ -102,6 +113,10 @@ struct Params {
   double epsilon = 0.55;           ///< square side in units of d_ref(level)
   double alpha = 0.7;              ///< h_d = alpha h_n
   Pattern pattern = Pattern::Aligned;
+  /// Daughter density: false, the Shepard estimate (eq. 5); true, its
+  /// first-order (linear moving-least-squares) correction, exact for a linear
+  /// density field also where the support is truncated (free surface).
+  bool linear_density = false;
   std::uint64_t seed = 12345;  ///< key of the rotation angles
   int max_level = 1;           ///< particles at this level are not refined
   double d_ref0 = 0;           ///< initial spacing (resolution.dx) [m]
