@@ -167,6 +167,24 @@ particle_shifting:
   enabled: false            # bool, default false.
   # number, default time.cfl * fluid.mach (0.02), 0 < coefficient <= 0.1. A.
   # coefficient: 0.02
+  # choice, default none: none       - no shift where the Shepard sum is below 0.95;
+  #                       tangential - where it is in [0.5, 0.95) (the surface
+  #                                    layers), the part of dr along the surface,
+  #                                    dr - (dr.n) n, n = -grad C/|grad C| (Sun et al.
+  #                                    2017): the surface layers are regularised
+  #                                    along the surface, not pushed out of it.
+  free_surface: none
+
+# Kernel-gradient correction of the pressure term (Bonet & Lok 1999; README
+# "Hard cases"): every fluid particle with a full support (Shepard sum
+# sum_j V_j W(x_ij, h_j) >= 0.95, each neighbour's own kernel) takes
+# -(1/rho_i) sum_j V_j (p_j - p_i) L_i grad_i W_ij instead of the symmetric
+# form, L_i = [sum_j V_j x_ji (x) grad_i W_ij]^-1: exact for a linear pressure
+# on any arrangement and across a jump of h (daughters next to parents). The
+# free surface keeps the symmetric form. Momentum is then conserved only to
+# the accuracy of the correction. One more pass over the neighbours per step.
+kernel_correction:
+  enabled: false            # bool, default false.
 
 # Wall repulsion (Monaghan 1994's Lennard-Jones form, exponents 4 and 2): a
 # fluid particle closer to a wall plane (no_slip or free_slip side) than
@@ -190,7 +208,7 @@ time:
 # refined particle of level k is replaced by 4 daughters at the corners of a
 # square of side epsilon*d_ref(k) centred on it, d_ref(k) = dx / 2^k, with
 # m/4, the parent's velocity, h_d = alpha h and level k + 1; their density is
-# the CSPM interpolation at their positions. A parent whose daughters would
+# the CSPM interpolation at their positions (or its linear correction, below). A parent whose daughters would
 # come closer than d_ref(k+1)/4 to a wall is left unsplit in that wave.
 refinement:
   # choice, default none: none    - no refinement;
@@ -212,6 +230,12 @@ refinement:
   #                                            from (seed, parent id): the same on
   #                                            any number of ranks.
   pattern: aligned
+  # choice, default shepard: shepard - the CSPM (Shepard) estimate, the paper's eq. 5;
+  #                          linear  - its linear moving-least-squares correction,
+  #                                    exact for a linear density also where the
+  #                                    support is cut by the free surface (where
+  #                                    the Shepard value is that of a deeper point).
+  density: shepard
   seed: 12345               # integer, default 12345, >= 0. Key of the random_rotation angles.
   # integer, default 1, 1 .. 7. Particles at this level are not split again:
   # an original particle is split at most max_level times (level 0 = original).

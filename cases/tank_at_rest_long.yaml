@@ -8,8 +8,13 @@
 #
 # With the middle third refined (level-1 daughters, the zone below):
 #   --set refinement.mode=dynamic
-# it does NOT hold yet: the daughters next to the parents' lattice are
-# compressed (README "Hard cases" has the figures and the cause).
+# it does NOT hold: the daughters next to the parents' lattice are
+# compressed (worst 18-19%). Adding
+#   --set kernel_correction.enabled=true --set particle_shifting.free_surface=tangential
+#   --set refinement.density=linear --set refinement.epsilon=0.5
+# the pressure holds (0.60% after 146,709 steps; ctest tank_refined_pressure)
+# but the speeds burst to 1.1-2.2% of sqrt(g H) in the first 2 s
+# (README "Hard cases" has the figures).
 name: tank_at_rest_long
 dimension: 2
 tank:

@@ -308,6 +308,11 @@ set_tests_properties(merge_level2_counts PROPERTIES FIXTURES_REQUIRED "merge_lev
 add_test(NAME tank_at_rest_long COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tank_at_rest.sh $<TARGET_FILE:splitsph>
                                         ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/cases/tank_at_rest_long.yaml 100000)
 set_tests_properties(tank_at_rest_long PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "slow;system")
+# The same tank with its middle third refined and the kernel-gradient
+# correction: the pressure criterion at 1 s (tests/tank_refined.sh).
+add_test(NAME tank_refined_pressure COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tank_refined.sh $<TARGET_FILE:splitsph>
+                                            ${CMAKE_SOURCE_DIR} 1)
+set_tests_properties(tank_refined_pressure PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "slow;system")
 
 # tools/paper_report end to end (22 short runs of the paper's variants and
 # the report, about 85 s on 2 cores): the README's speed-against-error report
