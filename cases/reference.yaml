@@ -174,6 +174,11 @@ particle_shifting:
   #                                    2017): the surface layers are regularised
   #                                    along the surface, not pushed out of it.
   free_surface: none
+  # number, default 1, 0 < interface <= 1. Factor of dr for a particle with a
+  # neighbour of another smoothing length in its sum (a refinement interface),
+  # where no arrangement makes the two lattices' concentration uniform, so a
+  # full shift never vanishes and drifts particles across the interface.
+  interface: 1.0
 
 # Kernel-gradient correction of the pressure term (Bonet & Lok 1999; README
 # "Hard cases"): every fluid particle with a full support (Shepard sum

@@ -42,6 +42,7 @@ PhysicsParams make_physics_params(const CaseConfig& c, const Walls<Dim>& walls) 
     p.shift_A = c.shifting.coefficient;
     p.shift_h_over_dx = c.h_over_dx;
     p.shift_surface = c.shifting.surface_tangential;
+    p.shift_interface = c.shifting.interface;
   }
   p.kernel_correction = c.kernel_correction;
   if (c.repulsion.enabled) {

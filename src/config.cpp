@@ -462,6 +462,8 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
         "coefficient", c.cfl * c.mach, [](double v) { return v > 0 && v <= 0.1; }, "0 < coefficient <= 0.1");
     c.shifting.surface_tangential =
         ps.choice("free_surface", std::string("none"), {"none", "tangential"}) == "tangential";
+    c.shifting.interface = ps.number(
+        "interface", 1.0, [](double v) { return v > 0 && v <= 1; }, "0 < interface <= 1");
     ps.finish();
   }
 

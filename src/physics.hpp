@@ -82,6 +82,9 @@ struct PhysicsParams {
   /// n_i = -grad C_i / |grad C_i| from the support pass; false: no shift there.
   bool shift_surface = false;
   double shift_surface_min = 0.5;
+  /// Factor of dr for a particle with a neighbour of another smoothing
+  /// length within its shifting sum (a refinement interface); 1 = none.
+  double shift_interface = 1.0;
   /// Kernel-gradient correction of the pressure term for particles with a full
   /// support (see the header); momentum is then conserved only to the order of
   /// the correction (the pairs are no longer antisymmetric).
@@ -355,6 +358,7 @@ class PairLoop {
         const double p_i = ps_p[i];
         double drho = 0.0, diff = 0.0, mu_max = 0.0, shepard = 0.0;
         V gradC = V::Zero();
+        bool interface = false;  // a neighbour of another h in the shifting sum
         std::uint32_t candidates = 0;
         // Neighbours have r < h_i + h_j <= h_i + H; the shifting's own-h sum
         // reaches 2 h_j <= 2 H.
@@ -401,6 +405,7 @@ class PairLoop {
                 const double w = Kernel::W(rj, hj);
                 const double t = w / wds[j];
                 shepard += w * Vj;
+                interface = interface || hj != hi;
                 gradC += ((1.0 + 0.2 * t * t * t * t) * Kernel::F(rj, hj) * Vj) * dx;
               }
             }
@@ -479,6 +484,10 @@ class PairLoop {
             const double len = dr.norm(), cap = phys.shift_max * hi;
             if (len > cap) dr *= cap / len;
           }
+          // At a refinement interface no arrangement makes the two lattices'
+          // concentration uniform: a full shift there never vanishes and
+          // drifts particles across the interface (README "Hard cases").
+          if (interface) dr *= phys.shift_interface;
           ps.shift[i] = dr;
         }
         if constexpr (DD != Diffusion::None)

@@ -230,3 +230,77 @@ TEST(ParticleShifting, LatticeAndPerturbation) {
   EXPECT_LE(s1[k].norm(), 0.1 * kHOverDx * kDx * (1 + 1e-12));  // the cap, 0.1 h
 }
 }  // namespace
+
+namespace {
+std::vector<V> shifts_of(PS s, const sph::PhysicsParams& phys) {
+  const double range = 2 * kHOverDx * kDx;
+  sph::CellList<2> cells;
+  cells.build(s.x, s.id, s.h, s.size(), V(-0.5, -0.5), 0.5 * range);
+  sph::PairLoop<2> loop;
+  loop.evaluate(s, cells, eos(), phys, V(0, 0));
+  return std::vector<V>(s.shift.begin(), s.shift.begin() + static_cast<long>(s.n_owned));
+}
+
+sph::PhysicsParams shifting_params() {
+  sph::PhysicsParams phys;
+  phys.shift_A = 0.02;
+  phys.shift_h_over_dx = kHOverDx;
+  return phys;
+}
+
+// particle_shifting.free_surface: tangential. A particle of the bottom edge
+// of the lattice (a free surface: no walls here), moved along the edge by
+// 0.2 dx, is not shifted at all without it (no full support) and shifted
+// back along the edge with it: towards its site in x and perpendicular to
+// the normal n = -grad C/|grad C|, grad C = sum_j V_j grad W(x_kj, h_j)
+// (brute force here; to round-off of the terms, ~1e-16 of |grad C|).
+TEST(ParticleShifting, FreeSurfaceTangential) {
+  PS ps = lattice(false, 0.0, false, V(0, 0), 1);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (std::abs(ps.x[i][0] - 10.5 * kDx) < 1e-9 && std::abs(ps.x[i][1] - 0.5 * kDx) < 1e-9) k = i;
+  ps.x[k][0] += 0.2 * kDx;
+  sph::PhysicsParams phys = shifting_params();
+  EXPECT_EQ(shifts_of(ps, phys)[k].norm(), 0.0);
+  phys.shift_surface = true;
+  const V dr = shifts_of(ps, phys)[k];
+  EXPECT_LT(dr[0], -1e-6 * kDx);
+  V gradC = V::Zero();
+  for (std::size_t j = 0; j < ps.size(); ++j) {
+    const V d = ps.x[k] - ps.x[j];
+    const double r = d.norm();
+    if (j != k && r < 2 * ps.h[j]) gradC += (sph::CubicSpline<2>::F(r, ps.h[j]) * ps.m[j] / ps.rho[j]) * d;
+  }
+  const V n = -gradC.normalized();
+  EXPECT_LE(std::abs(dr.dot(n)), 1e-12 * dr.norm());
+  std::printf("  edge particle moved by 0.2 dx along the edge: dr = (%.3g, %.3g) dx\n", dr[0] / kDx,
+              dr[1] / kDx);
+}
+
+// particle_shifting.interface: a particle with a neighbour of another h in
+// its shifting sum (the refined half of the lattice meets the parents at
+// x = 10 dx) is shifted by the factor times its full shift, to the bit
+// (a product by 0.5); every other particle exactly as with factor 1.
+TEST(ParticleShifting, InterfaceFactor) {
+  const PS ps = lattice(true, 0.0, false, V(0, 0), 1);
+  sph::PhysicsParams phys = shifting_params();
+  const auto full = shifts_of(ps, phys);
+  phys.shift_interface = 0.5;
+  const auto half = shifts_of(ps, phys);
+  std::size_t at_interface = 0, shifted_elsewhere = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    bool other_h = false;
+    for (std::size_t j = 0; j < ps.size(); ++j)
+      if (j != i && ps.h[j] != ps.h[i] && (ps.x[j] - ps.x[i]).norm() < 2 * ps.h[j]) other_h = true;
+    if (other_h) {
+      EXPECT_EQ(half[i], 0.5 * full[i]) << "particle " << i;
+      at_interface += full[i].norm() > 0;
+    } else {
+      EXPECT_EQ(half[i], full[i]) << "particle " << i;
+      shifted_elsewhere += full[i].norm() > 0;
+    }
+  }
+  EXPECT_GT(at_interface, 20u);
+  EXPECT_GT(shifted_elsewhere, 20u);
+}
+}  // namespace

@@ -179,20 +179,26 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
     }
 
     const auto& ord = cells.order();
-    for (const V& x : xd) {
-      double num = 0.0, den = 0.0;
-      V xw = V::Zero();  // sum_j w_j (x_j - x), w_j = V_j W_dj (linear_density)
+    // term(j, W(x - x_j, h_j)) for every entry j with |x - x_j| < 2 h_j, in
+    // cell-list order.
+    auto own_kernel_sum = [&](const V& x, auto&& term) {
       cells.for_each_range(x, 2.0 * cells.h_bound(x), [&](std::uint32_t b, std::uint32_t e) {
         for (std::uint32_t q = b; q < e; ++q) {
           const std::uint32_t j = ord[q];
           const double hj = ps.h[j];
           const double r2 = (x - ps.x[j]).squaredNorm();
           if (r2 >= 4.0 * hj * hj) continue;
-          const double W = Kernel::W(std::sqrt(r2), hj);
-          num += ps.m[j] * W;
-          den += ps.m[j] / ps.rho[j] * W;
-          if (p.linear_density) xw += (ps.m[j] / ps.rho[j] * W) * (ps.x[j] - x);
+          term(j, Kernel::W(std::sqrt(r2), hj));
         }
+      });
+    };
+    for (const V& x : xd) {
+      double num = 0.0, den = 0.0;
+      V xw = V::Zero();  // sum_j w_j (x_j - x), w_j = V_j W_dj (linear_density)
+      own_kernel_sum(x, [&](std::uint32_t j, double W) {
+        num += ps.m[j] * W;
+        den += ps.m[j] / ps.rho[j] * W;
+        if (p.linear_density) xw += (ps.m[j] / ps.rho[j] * W) * (ps.x[j] - x);
       });
       if (!(den > 0))
         throw std::logic_error("refine::split: no neighbour at a daughter of particle id " +
@@ -205,17 +211,11 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
         const double rhobar = rho_d;
         Eigen::Matrix<double, Dim, Dim> M = Eigen::Matrix<double, Dim, Dim>::Zero();
         V bvec = V::Zero();
-        cells.for_each_range(x, 2.0 * cells.h_bound(x), [&](std::uint32_t b, std::uint32_t e) {
-          for (std::uint32_t q = b; q < e; ++q) {
-            const std::uint32_t j = ord[q];
-            const double hj = ps.h[j];
-            const double r2 = (x - ps.x[j]).squaredNorm();
-            if (r2 >= 4.0 * hj * hj) continue;
-            const double w = ps.m[j] / ps.rho[j] * Kernel::W(std::sqrt(r2), hj);
-            const V y = ps.x[j] - xbar;
-            M.noalias() += (w * y) * y.transpose();
-            bvec += (w * (ps.rho[j] - rhobar)) * y;
-          }
+        own_kernel_sum(x, [&](std::uint32_t j, double W) {
+          const double w = ps.m[j] / ps.rho[j] * W;
+          const V y = ps.x[j] - xbar;
+          M.noalias() += (w * y) * y.transpose();
+          bvec += (w * (ps.rho[j] - rhobar)) * y;
         });
         const double tr = M.trace() / Dim;
         if (tr > 0 && M.determinant() > 1e-3 * std::pow(tr, Dim))
