@@ -179,6 +179,10 @@ particle_shifting:
   # where no arrangement makes the two lattices' concentration uniform, so a
   # full shift never vanishes and drifts particles across the interface.
   interface: 1.0
+  # bool, default false. With kernel_correction: a shifted particle with a
+  # full support takes the density of its new place to first order,
+  # rho += dr . grad rho, grad rho = (corrected pressure gradient) / c^2.
+  correct_density: false
 
 # Kernel-gradient correction of the pressure term (Bonet & Lok 1999; README
 # "Hard cases"): every fluid particle with a full support (Shepard sum

@@ -43,6 +43,7 @@ PhysicsParams make_physics_params(const CaseConfig& c, const Walls<Dim>& walls) 
     p.shift_h_over_dx = c.h_over_dx;
     p.shift_surface = c.shifting.surface_tangential;
     p.shift_interface = c.shifting.interface;
+    p.shift_correct_density = c.shifting.correct_density;
   }
   p.kernel_correction = c.kernel_correction;
   if (c.repulsion.enabled) {

@@ -464,6 +464,7 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
         ps.choice("free_surface", std::string("none"), {"none", "tangential"}) == "tangential";
     c.shifting.interface = ps.number(
         "interface", 1.0, [](double v) { return v > 0 && v <= 1; }, "0 < interface <= 1");
+    c.shifting.correct_density = ps.boolean("correct_density", false);
     ps.finish();
   }
 

@@ -92,6 +92,7 @@ struct CaseConfig {
     double coefficient = 0;           ///< A of dr = -A (2h)^2 grad C; default cfl * mach
     bool surface_tangential = false;  ///< free_surface: tangential (true) | none
     double interface = 1.0;           ///< factor of dr next to a neighbour of another h
+    bool correct_density = false;     ///< with kernel_correction: rho += dr . grad rho
   } shifting;
 
   /// Kernel-gradient correction of the pressure term (Bonet & Lok 1999) for

@@ -85,6 +85,10 @@ struct PhysicsParams {
   /// Factor of dr for a particle with a neighbour of another smoothing
   /// length within its shifting sum (a refinement interface); 1 = none.
   double shift_interface = 1.0;
+  /// With kernel_correction: a shifted particle with a full support takes the
+  /// density of its new place to first order, rho += dr . grad rho,
+  /// grad rho = (L_i grad p) / c_i^2 (its corrected pressure gradient).
+  bool shift_correct_density = false;
   /// Kernel-gradient correction of the pressure term for particles with a full
   /// support (see the header); momentum is then conserved only to the order of
   /// the correction (the pairs are no longer antisymmetric).
@@ -450,9 +454,11 @@ class PairLoop {
             }
           }
         }
+        V grad_p_corrected = V::Zero();
         if constexpr (Kgc) {
+          if (full_[i]) grad_p_corrected = L_[i] * grad_p;
           if (full_[i])
-            acc -= (L_[i] * grad_p) / rhoi;
+            acc -= grad_p_corrected / rhoi;
           else
             acc += acc_p;
         }
@@ -489,6 +495,10 @@ class PairLoop {
           // drifts particles across the interface (README "Hard cases").
           if (interface) dr *= phys.shift_interface;
           ps.shift[i] = dr;
+          // Into the half-step density the closing kick starts from: the
+          // density and the position (x += dr after that kick) move together.
+          if constexpr (Kgc)
+            if (phys.shift_correct_density && full_[i]) ps.rhoh[i] += dr.dot(grad_p_corrected) / (ci * ci);
         }
         if constexpr (DD != Diffusion::None)
           ps.drho[i] = drho + dc0 * diff;

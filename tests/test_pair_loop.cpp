@@ -462,3 +462,42 @@ TEST(PairLoop, KernelCorrectionExactForLinearPressureAcrossAJumpOfH) {
   std::printf("  linear pressure: corrected worst %.1e of |G|/rho (%zu particles), symmetric form %.2f\n",
               worst, n_corr, worst_off);
 }
+
+// particle_shifting.correct_density: in the same linear pressure field, a
+// shifted particle with a full support has its half-step density moved by
+// exactly dr . grad p / c_i^2 (grad p = G, the corrected gradient being
+// exact), one without by nothing.
+TEST(PairLoop, ShiftDensityCorrectionFollowsTheCorrectedGradient) {
+  const auto e = eos();
+  const auto walls = box();
+  PS ps = refined_strip(78);
+  const double range = 2 * kH0;
+  sph::add_wall_ghosts(ps, walls, range, e, V(0, 0));
+  const V G(700.0, -9810.0);
+  for (std::size_t k = 0; k < ps.size(); ++k) {
+    ps.p[k] = 2.0e4 + G.dot(ps.x[k]);
+    ps.rho[k] = e.density(ps.p[k]);
+    ps.rhoh[k] = ps.rho[k];
+  }
+  sph::CellList<2> cells;
+  cells.build(ps.x, ps.id, ps.h, ps.size(), V(-0.5, -0.5), 0.5 * range);
+  sph::PhysicsParams phys;
+  phys.kernel_correction = true;
+  phys.shift_A = 0.02;
+  phys.shift_h_over_dx = 1.3;
+  phys.shift_correct_density = true;
+  sph::PairLoop<2> loop;
+  loop.evaluate(ps, cells, e, phys, V(0, 0));
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    const double c = e.sound_speed(ps.rho[i]);
+    const double expect = loop.corrected(i) ? ps.shift[i].dot(G) / (c * c) : 0.0;
+    const double got = ps.rhoh[i] - ps.rho[i];
+    // Round-off: the gradient to ~1e-14 of |G| (test above), so the increment
+    // to ~1e-14 of |dr||G|/c^2; plus the sum rho + increment, ~1e-16 rho.
+    EXPECT_LE(std::abs(got - expect), 1e-12 * ps.shift[i].norm() * G.norm() / (c * c) + 4e-16 * ps.rho[i])
+        << "particle " << i;
+    moved += expect != 0.0;
+  }
+  EXPECT_GT(moved, 100u);
+}
