@@ -11,10 +11,12 @@
 # it does NOT hold: the daughters next to the parents' lattice are
 # compressed (worst 18-19%). Adding
 #   --set kernel_correction.enabled=true --set particle_shifting.free_surface=tangential
+#   --set particle_shifting.interface=0.5 --set particle_shifting.correct_density=true
 #   --set refinement.density=linear --set refinement.epsilon=0.5
-# the pressure holds (0.60% after 146,709 steps; ctest tank_refined_pressure)
-# but the speeds burst to 1.1-2.2% of sqrt(g H) in the first 2 s
-# (README "Hard cases" has the figures).
+# the pressure holds (0.50% after 146,707 steps; ctest tank_refined_pressure
+# checks it at 1 s) and the speeds stay below 0.66% of sqrt(g H) after 1.2 s,
+# but the split's transient reaches 1.22% at 0.93-1.02 s (README "Hard cases"
+# has the figures of every variant).
 name: tank_at_rest_long
 dimension: 2
 tank:

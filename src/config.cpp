@@ -472,6 +472,11 @@ CaseConfig parse_root(YAML::Node root, Ctx& ctx) {
     Section kc = top.sub("kernel_correction");
     c.kernel_correction = kc.boolean("enabled", false);
     kc.finish();
+    if (c.shifting.enabled && c.shifting.correct_density && !c.kernel_correction)
+      throw ConfigError(
+          c.file +
+          ": particle_shifting.correct_density: needs kernel_correction.enabled: true (the density "
+          "gradient is the corrected pressure gradient)");
   }
 
   {  // refinement

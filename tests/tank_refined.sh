@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # The tank at rest with its middle third refined (cases/tank_at_rest_long.yaml
-# with refinement.mode=dynamic and the kernel-gradient correction, the
-# tangential shift at the free surface and the linear daughter density;
-# README "Hard cases"), run to END seconds: every particle below the three
-# surface layers within 2% of rho0 g H of the hydrostatic line at the end
-# (measured 0.43-0.48% at 0.25-1 s, 0.60% at 10.5 s; without the correction
-# 18-19%), no wall crossing. The speed criterion of issue 8 is not asserted:
-# it fails (bursts to 1.1-2.2% of sqrt(gH) at 1-2 s; README).
+# with refinement.mode=dynamic and the options of its comment: the
+# kernel-gradient correction, the tangential and interface-weakened shift
+# with its density correction, the linear daughter density; README "Hard
+# cases"), run to END seconds: every particle below the three surface layers
+# within 2% of rho0 g H of the hydrostatic line at the end (measured 0.45% at
+# 1 s, 0.50% at 10.5 s; without the correction 18-19%), no wall crossing.
+# The speed criterion of issue 8 is not asserted: it fails in the split's
+# transient (1.22% of sqrt(gH) at 0.97 s; README).
 # Usage: tank_refined.sh SPLITSPH SOURCE_DIR END
 set -euo pipefail
 bin=$1
@@ -16,6 +17,7 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 "$bin" run "$src/cases/tank_at_rest_long.yaml" --quiet --threads 2 --out "$out" --set refinement.mode=dynamic \
   --set kernel_correction.enabled=true --set particle_shifting.free_surface=tangential \
+  --set particle_shifting.interface=0.5 --set particle_shifting.correct_density=true \
   --set refinement.density=linear --set refinement.epsilon=0.5 --set time.end="$end"
 /usr/bin/python3 - "$out" <<'PY'
 import json, sys

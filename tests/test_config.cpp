@@ -91,6 +91,22 @@ TEST(Config, WrongType) {
   expect_error(kGood, {"--set time.end", "expected a number"}, {"time.end=soon"});
 }
 
+TEST(Config, ShiftDensityCorrectionNeedsTheKernelCorrection) {
+  expect_error(kGood, {"case.yaml", "particle_shifting.correct_density", "kernel_correction.enabled"},
+               {"particle_shifting.enabled=true", "particle_shifting.correct_density=true"});
+  const auto c =
+      sph::parse_case(kGood, "case.yaml",
+                      {"particle_shifting.enabled=true", "particle_shifting.correct_density=true",
+                       "kernel_correction.enabled=true", "particle_shifting.free_surface=tangential",
+                       "particle_shifting.interface=0.5", "refinement.density=linear"});
+  EXPECT_TRUE(c.kernel_correction);
+  EXPECT_TRUE(c.shifting.correct_density);
+  EXPECT_TRUE(c.shifting.surface_tangential);
+  EXPECT_EQ(c.shifting.interface, 0.5);
+  EXPECT_EQ(c.refinement.density, "linear");
+  expect_error(kGood, {"particle_shifting.interface"}, {"particle_shifting.interface=0"});
+}
+
 TEST(Config, MissingKey) {
   expect_error(replace(kGood, "time:\n  end: 1.0\n", ""), {"case.yaml", "time.end", "missing"});
   expect_error(replace(kGood, "resolution:\n  dx: 0.1\n", ""), {"case.yaml", "resolution.dx", "missing"});
