@@ -216,35 +216,49 @@ class PairLoop {
   /// gradient is taken as zero, so the pair falls back towards Molteni's
   /// form: an inverted near-singular L_i blew the impact case up at t* = 1.9.
   void density_gradient(ParticleSet<Dim>& ps) {
+    const double *h = ps.h.data(), *m = ps.m.data(), *rho = ps.rho.data();
+    for_each_owned(ps, [&](std::uint32_t i, auto&& each) {
+      const double hi = h[i], rhoi = rho[i];
+      M A = M::Zero();
+      V G = V::Zero();
+      each(hi + cells_->h_bound(ps.x[i]), [&](std::uint32_t j, const V& dx, double r2) {
+        const double hij = 0.5 * (hi + h[j]);
+        if (r2 >= 4.0 * hij * hij) return;
+        const double FV = Kernel::F(std::sqrt(r2), hij) * m[j] / rho[j];
+        A.noalias() -= (FV * dx) * dx.transpose();
+        G += ((rho[j] - rhoi) * FV) * dx;
+      });
+      const double det = A.determinant();
+      ps.grad_rho[i] = det >= 0.25 ? V(A.inverse() * G) : V(V::Zero());
+    });
+  }
+
+  /// f(i, each) for every owned particle i, threaded, in the cell order;
+  /// each(R, g) calls g(j, dx, r2) for every other entry j of the cells
+  /// within R of x_i, dx = x_i - x_j, r2 = |dx|^2, in (cell, id) order.
+  template <class F>
+  void for_each_owned(const ParticleSet<Dim>& ps, F&& f) const {
     const auto& ord = cells_->order();
     const auto n = static_cast<std::int64_t>(ord.size());
     const std::uint32_t* o = ord.data();
     const V* x = ps.x.data();
-    const double *h = ps.h.data(), *m = ps.m.data(), *rho = ps.rho.data();
     const std::size_t n_owned = ps.n_owned;
 #pragma omp parallel for schedule(static)
     for (std::int64_t k = 0; k < n; ++k) {
       const std::uint32_t i = o[k];
       if (i >= n_owned) continue;
       const V xi = x[i];
-      const double hi = h[i], rhoi = rho[i];
-      M A = M::Zero();
-      V G = V::Zero();
-      cells_->for_each_range(xi, hi + cells_->h_bound(xi), [&](std::uint32_t b, std::uint32_t e) {
-        for (std::uint32_t jk = b; jk < e; ++jk) {
-          if (jk == static_cast<std::uint32_t>(k)) continue;
-          const std::uint32_t j = o[jk];
-          const V dx = xi - x[j];
-          const double r2 = dx.squaredNorm();
-          const double hij = 0.5 * (hi + h[j]);
-          if (r2 >= 4.0 * hij * hij) continue;
-          const double FV = Kernel::F(std::sqrt(r2), hij) * m[j] / rho[j];
-          A.noalias() -= (FV * dx) * dx.transpose();
-          G += ((rho[j] - rhoi) * FV) * dx;
-        }
-      });
-      const double det = A.determinant();
-      ps.grad_rho[i] = det >= 0.25 ? V(A.inverse() * G) : V(V::Zero());
+      auto each = [&](double R, auto&& g) {
+        cells_->for_each_range(xi, R, [&](std::uint32_t b, std::uint32_t e) {
+          for (std::uint32_t jk = b; jk < e; ++jk) {
+            if (jk == static_cast<std::uint32_t>(k)) continue;
+            const std::uint32_t j = o[jk];
+            const V dx = xi - x[j];
+            g(j, dx, dx.squaredNorm());
+          }
+        });
+      };
+      f(i, each);
     }
   }
 
@@ -258,10 +272,6 @@ class PairLoop {
   ///  - surface shifting: the unit normal n_i = -grad C_i / |grad C_i|,
   ///    grad C_i = sum_j V_j grad_i W(x_ij, h_j), where S_i < shift_full_support.
   void support(const ParticleSet<Dim>& ps, const PhysicsParams& phys) {
-    const auto& ord = cells_->order();
-    const auto n = static_cast<std::int64_t>(ord.size());
-    const std::uint32_t* o = ord.data();
-    const V* x = ps.x.data();
     const double *h = ps.h.data(), *m = ps.m.data(), *rho = ps.rho.data();
     const std::size_t n_owned = ps.n_owned;
     const bool kgc = phys.kernel_correction;
@@ -271,31 +281,21 @@ class PairLoop {
       full_.resize(n_owned);
     }
     if (surface) normal_.resize(n_owned);
-#pragma omp parallel for schedule(static)
-    for (std::int64_t k = 0; k < n; ++k) {
-      const std::uint32_t i = o[k];
-      if (i >= n_owned) continue;
-      const V xi = x[i];
+    for_each_owned(ps, [&](std::uint32_t i, auto&& each) {
       const double hi = h[i];
       M A = M::Zero();
       V gradC = V::Zero();
       double shep = Kernel::W(0.0, hi) * m[i] / rho[i];
-      cells_->for_each_range(xi, 2.0 * cells_->h_bound(xi), [&](std::uint32_t b, std::uint32_t e) {
-        for (std::uint32_t jk = b; jk < e; ++jk) {
-          if (jk == static_cast<std::uint32_t>(k)) continue;
-          const std::uint32_t j = o[jk];
-          const V dx = xi - x[j];
-          const double r2 = dx.squaredNorm();
-          const double hj = h[j], Vj = m[j] / rho[j];
-          if (r2 < 4.0 * hj * hj) {
-            const double r = std::sqrt(r2);
-            shep += Kernel::W(r, hj) * Vj;
-            gradC += (Kernel::F(r, hj) * Vj) * dx;
-          }
-          const double hij = 0.5 * (hi + hj);
-          if (kgc && r2 < 4.0 * hij * hij)
-            A.noalias() -= ((Kernel::F(std::sqrt(r2), hij) * Vj) * dx) * dx.transpose();
+      each(2.0 * cells_->h_bound(ps.x[i]), [&](std::uint32_t j, const V& dx, double r2) {
+        const double hj = h[j], Vj = m[j] / rho[j];
+        if (r2 < 4.0 * hj * hj) {
+          const double r = std::sqrt(r2);
+          shep += Kernel::W(r, hj) * Vj;
+          gradC += (Kernel::F(r, hj) * Vj) * dx;
         }
+        const double hij = 0.5 * (hi + hj);
+        if (kgc && r2 < 4.0 * hij * hij)
+          A.noalias() -= ((Kernel::F(std::sqrt(r2), hij) * Vj) * dx) * dx.transpose();
       });
       const bool full = shep >= phys.shift_full_support;
       if (kgc) {
@@ -306,7 +306,7 @@ class PairLoop {
         const double len = gradC.norm();
         normal_[i] = !full && len > 0 ? V(-gradC / len) : V(V::Zero());
       }
-    }
+    });
   }
 
   template <bool AV, bool Laminar, Diffusion DD, bool Shift, bool Kgc>

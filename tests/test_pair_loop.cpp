@@ -402,20 +402,30 @@ struct LinearPressure {
   std::vector<std::uint8_t> level;
 };
 
+const V kG(700.0, -9810.0);    // the pressure gradient [Pa/m]
+constexpr double kP0 = 2.0e4;  // p at the origin: positive everywhere in the box
+
+/// refined_strip(seed) behind the box's wall ghosts with p = kP0 + kG.x at
+/// every entry, rho = rho(p), rhoh = rho; `cells` built on all entries.
+PS linear_pressure_scene(std::uint32_t seed, sph::CellList<2>& cells) {
+  const auto e = eos();
+  PS ps = refined_strip(seed);
+  const double range = 2 * kH0;
+  sph::add_wall_ghosts(ps, box(), range, e, V(0, 0));
+  for (std::size_t k = 0; k < ps.size(); ++k) {
+    ps.p[k] = kP0 + kG.dot(ps.x[k]);
+    ps.rho[k] = e.density(ps.p[k]);
+    ps.rhoh[k] = ps.rho[k];
+  }
+  cells.build(ps.x, ps.id, ps.h, ps.size(), V(-0.5, -0.5), 0.5 * range);
+  return ps;
+}
+
 LinearPressure linear_pressure(bool correction) {
   const auto e = eos();
-  const auto walls = box();
-  PS ps = refined_strip(77);
-  const double range = 2 * kH0;
-  sph::add_wall_ghosts(ps, walls, range, e, V(0, 0));
-  const V G(700.0, -9810.0);
-  const double p0 = 2.0e4;  // positive everywhere in the box
-  for (std::size_t k = 0; k < ps.size(); ++k) {
-    ps.p[k] = p0 + G.dot(ps.x[k]);
-    ps.rho[k] = e.density(ps.p[k]);
-  }
+  const V G = kG;
   sph::CellList<2> cells;
-  cells.build(ps.x, ps.id, ps.h, ps.size(), V(-0.5, -0.5), 0.5 * range);
+  PS ps = linear_pressure_scene(77, cells);
   sph::PhysicsParams phys;
   phys.av_alpha = 0.1;  // zero at rest: v = 0
   phys.kernel_correction = correction;
@@ -469,18 +479,9 @@ TEST(PairLoop, KernelCorrectionExactForLinearPressureAcrossAJumpOfH) {
 // exact), one without by nothing.
 TEST(PairLoop, ShiftDensityCorrectionFollowsTheCorrectedGradient) {
   const auto e = eos();
-  const auto walls = box();
-  PS ps = refined_strip(78);
-  const double range = 2 * kH0;
-  sph::add_wall_ghosts(ps, walls, range, e, V(0, 0));
-  const V G(700.0, -9810.0);
-  for (std::size_t k = 0; k < ps.size(); ++k) {
-    ps.p[k] = 2.0e4 + G.dot(ps.x[k]);
-    ps.rho[k] = e.density(ps.p[k]);
-    ps.rhoh[k] = ps.rho[k];
-  }
+  const V G = kG;
   sph::CellList<2> cells;
-  cells.build(ps.x, ps.id, ps.h, ps.size(), V(-0.5, -0.5), 0.5 * range);
+  PS ps = linear_pressure_scene(78, cells);
   sph::PhysicsParams phys;
   phys.kernel_correction = true;
   phys.shift_A = 0.02;
