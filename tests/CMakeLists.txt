@@ -230,13 +230,14 @@ set(SPLITSPH_DIFF_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set
     --set output.diagnostics_every=50)
 invariance_series(diffusion SPLITSPH_DIFF_ARGS "" np1 np2 np3 threads2)
 
-# The kernel-gradient correction (its support pass over owned, halo and
-# ghost entries), the tangential shift at the free surface and the linear
-# density of the daughters keep it too: the dynamic dam break with all three.
+# The kernel-gradient correction (its support pass reads owned, halo and
+# ghost entries), the tangential, interface-weakened and density-correcting
+# shift and the linear density of the daughters keep it too: the dynamic dam
+# break with all of them.
 set(SPLITSPH_KGC_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set refinement.mode=dynamic
     --set kernel_correction.enabled=true --set particle_shifting.enabled=true
     --set particle_shifting.free_surface=tangential --set particle_shifting.interface=0.5
-    --set refinement.density=linear
+    --set particle_shifting.correct_density=true --set refinement.density=linear
     --set density_diffusion.model=fourtakas --set time.max_steps=800 --set output.snapshot_every=100
     --set output.diagnostics_every=50)
 invariance_series(correction SPLITSPH_KGC_ARGS "" np1 np3 threads2)
