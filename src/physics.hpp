@@ -456,11 +456,12 @@ class PairLoop {
         }
         V grad_p_corrected = V::Zero();
         if constexpr (Kgc) {
-          if (full_[i]) grad_p_corrected = L_[i] * grad_p;
-          if (full_[i])
+          if (full_[i]) {
+            grad_p_corrected = L_[i] * grad_p;
             acc -= grad_p_corrected / rhoi;
-          else
+          } else {
             acc += acc_p;
+          }
         }
         acc += g;
         if (repel) {
@@ -480,16 +481,14 @@ class PairLoop {
           V dr = V::Zero();
           if (shepard >= phys.shift_full_support) {
             dr = (-phys.shift_A * 4.0 * hi * hi) * gradC;
-            const double len = dr.norm(), cap = phys.shift_max * hi;
-            if (len > cap) dr *= cap / len;
           } else if (phys.shift_surface && shepard >= phys.shift_surface_min) {
             // Near the free surface: the tangential part only, so that the
             // surface layers are regularised along it without being pushed out.
             const V nrm = normal_[i];
             dr = (-phys.shift_A * 4.0 * hi * hi) * (gradC - gradC.dot(nrm) * nrm);
-            const double len = dr.norm(), cap = phys.shift_max * hi;
-            if (len > cap) dr *= cap / len;
           }
+          const double len = dr.norm(), cap = phys.shift_max * hi;
+          if (len > cap) dr *= cap / len;
           // At a refinement interface no arrangement makes the two lattices'
           // concentration uniform: a full shift there never vanishes and
           // drifts particles across the interface (README "Hard cases").
