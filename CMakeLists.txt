@@ -56,6 +56,7 @@ endif()
 # --- src/: physics and serial data structures, no MPI -----------------------
 add_library(sph_core STATIC
   src/config.cpp
+  src/config/schema.cpp
   src/case_params.cpp
   src/scene.cpp
   src/version.cpp
