@@ -57,6 +57,7 @@ endif()
 add_library(sph_core STATIC
   src/config.cpp
   src/config/schema.cpp
+  src/config/case_schema.cpp
   src/case_params.cpp
   src/scene.cpp
   src/version.cpp

@@ -95,9 +95,11 @@ constexpr double kBaseBytes = 64.0 * 1024 * 1024;
 
 /// Refuses (ConfigError, exit 2) a case whose estimated memory per rank
 /// exceeds run.max_memory_per_rank or the node's MemAvailable divided among
-/// its ranks. Collective: the ranks agree on the smallest memory available.
-void check_memory(const mpi::Comm& comm, const CaseConfig& cfg, double blocks) {
+/// its ranks. The estimate reads the parsed case alone. Collective: the
+/// ranks agree on the smallest memory available.
+void check_memory(const mpi::Comm& comm, const CaseConfig& cfg) {
   const double particles = estimate_particle_count(cfg);
+  const double blocks = estimate_block_count(cfg);
   const double kBytesPerParticle = cfg.dimension == 3 ? kBytesPerParticle3D : kBytesPerParticle2D;
   const double need = kBaseBytes + particles / comm.size() * kBytesPerParticle + blocks * kBytesPerBlock;
   double have = cfg.max_memory_per_rank;
@@ -180,20 +182,10 @@ Runner<D>::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions
   typename mpi::BlockDecomposition<Dim>::Geometry geo;
   geo.lower = walls_.lower;
   geo.upper = walls_.upper;
-  for (int d = 0; d < Dim; ++d) {
-    geo.periodic[static_cast<std::size_t>(d)] = walls_.periodic(d);
-    // Two walls of one axis closer than two kernel supports: a particle would
-    // be near both, and add_wall_ghosts mirrors it across one wall per axis.
-    if (walls_.is_wall(d, 0) && walls_.is_wall(d, 1) && walls_.upper[d] - walls_.lower[d] < 2.0 * range_)
-      throw ConfigError(cfg.file + ": tank: the walls of axis " + std::string(1, "xyz"[d]) + " are " +
-                        std::to_string(walls_.upper[d] - walls_.lower[d]) +
-                        " m apart, less than twice the kernel support (4 h_max = " +
-                        std::to_string(2.0 * range_) + " m): mirror ghosts of one wall would miss the other");
-    if (walls_.periodic(d) && walls_.upper[d] - walls_.lower[d] < 2.0 * range_)
-      throw ConfigError(cfg.file + ": tank: a periodic axis must be at least twice the kernel support (" +
-                        std::to_string(2.0 * range_) + " m) long");
-  }
-  refining_ = cfg.refinement.mode == "dynamic";
+  // The case's schema has checked the tank against the kernel support
+  // (src/config/case_schema.cpp).
+  for (int d = 0; d < Dim; ++d) geo.periodic[static_cast<std::size_t>(d)] = walls_.periodic(d);
+  refining_ = cfg.refinement.mode == RefinementMode::Dynamic;
   refine_ = refine::make_params(cfg);
   {
     int top = 0;  // the deepest level a particle can reach
@@ -204,10 +196,7 @@ Runner<D>::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions
   geo.block_cells = cfg.decomposition.block_cells;
   // Refuse a case too big for the memory before the block map or a particle
   // is allocated.
-  double blocks = 1;
-  for (int d = 0; d < Dim; ++d)
-    blocks *= std::max(1.0, std::ceil((geo.upper[d] - geo.lower[d]) / (geo.min_cell * geo.block_cells)));
-  check_memory(comm, cfg, blocks);
+  check_memory(comm, cfg);
   decomp_ = std::make_unique<mpi::BlockDecomposition<Dim>>(comm, geo);
   ps_.set_optional(phys_.diffusion == Diffusion::Antuono, phys_.shift_A > 0, refine_.merge);
   omp_set_num_threads(std::max(1, opt.threads));
@@ -232,8 +221,7 @@ void Runner<D>::initialise() {
     enumerate_scene<Dim>(cfg_, eos_, [&](const SceneParticle<Dim>& p) { visit(p.x, 1.0); });
   });
   build_scene<Dim>(cfg_, eos_, ps_, [&](const V& x) { return decomp_->owns(x); });
-  global_particles_ = decomp_->sum(static_cast<std::uint64_t>(ps_.n_owned));
-  if (global_particles_ == 0) throw ConfigError(cfg_.file + ": blocks: the scene has no particles");
+  global_particles_ = decomp_->sum(static_cast<std::uint64_t>(ps_.n_owned));  // > 0: the schema checks it
   {
     // Fresh ids of adopted groups (refine::adopt) start above every original one.
     double top = 0;

@@ -25,7 +25,7 @@ Walls<Dim> make_walls(const CaseConfig& c) {
   return w;
 }
 
-/// density_diffusion.model as the pair loop's enum. Throws ConfigError on unknown names.
+/// density_diffusion.model as the pair loop's enum.
 Diffusion diffusion_model(const CaseConfig& c);
 
 /// The pair loop's parameters: viscosities, density diffusion, particle
@@ -41,12 +41,13 @@ PhysicsParams make_physics_params(const CaseConfig& c, const Walls<Dim>& walls) 
   if (c.shifting.enabled) {
     p.shift_A = c.shifting.coefficient;
     p.shift_h_over_dx = c.h_over_dx;
-    p.shift_surface = c.shifting.surface_tangential;
+    p.shift_surface = c.shifting.free_surface == ShiftSurface::Tangential;
     p.shift_interface = c.shifting.interface;
     p.shift_correct_density = c.shifting.correct_density;
   }
   p.kernel_correction = c.kernel_correction;
-  p.kernel_correction_surface = c.kernel_correction && c.kernel_correction_surface;
+  p.kernel_correction_surface =
+      c.kernel_correction && c.kernel_correction_surface == CorrectionSurface::Tangential;
   if (c.repulsion.enabled) {
     for (int d = 0; d < Dim; ++d)
       for (int s = 0; s < 2; ++s)
@@ -59,7 +60,7 @@ PhysicsParams make_physics_params(const CaseConfig& c, const Walls<Dim>& walls) 
 
 namespace refine {
 /// Params from the case (refinement.*, d_ref0 = resolution.dx; a block's own
-/// dx is not a refinement level). Throws ConfigError on unknown names.
+/// dx is not a refinement level).
 Params make_params(const CaseConfig& c);
 }  // namespace refine
 

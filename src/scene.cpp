@@ -3,12 +3,33 @@
 #include <cmath>
 #include <numbers>
 
+#include "src/kernel.hpp"
+
 namespace sph {
+
+namespace {
+/// A lattice point at distance r from a circle's (sphere's) centre is one of its particles.
+bool in_lattice_disc(double r, const BlockSpec& b) { return r <= b.radius - 0.5 * b.dx + 1e-12 * b.dx; }
+}  // namespace
 
 TaitEos make_eos(const CaseConfig& c) {
   TaitEos e{c.rho0, c.c0, c.gamma};
-  if (c.clamp_negative_pressure) e.p_min = 0.0;
+  if (c.negative_pressure == NegativePressure::Clamp) e.p_min = 0.0;
   return e;
+}
+
+bool block_has_particles(const BlockSpec& b) {
+  // A lattice disc holds its centre point, or no point: the others are dx or more away.
+  return b.shape == BlockSpec::Shape::Rectangle || b.layout == BlockSpec::Layout::Rings ||
+         in_lattice_disc(0.0, b);
+}
+
+double estimate_block_count(const CaseConfig& c) {
+  const double edge = CubicSpline<2>::support * max_smoothing_length(c) * c.decomposition.block_cells;
+  double blocks = 1;
+  for (std::size_t d = 0; d < c.lower.size(); ++d)
+    blocks *= std::max(1.0, std::ceil((c.upper[d] - c.lower[d]) / edge));
+  return blocks;
 }
 
 double max_smoothing_length(const CaseConfig& c) {
@@ -94,7 +115,7 @@ void enumerate_scene(const CaseConfig& c, const TaitEos& eos,
         }
         // Hydrostatic start: dp = rho |g| d(depth) below the block's top, along g.
         double p = 0;
-        if (c.hydrostatic_start) {
+        if (c.initial_pressure == InitialPressure::Hydrostatic) {
           double w = 0;  // rho0 |g| depth
           for (int d = 0; d < Dim; ++d) {
             const double surf = g[d] < 0 ? top[d] : lo[d];
@@ -128,7 +149,7 @@ void enumerate_scene(const CaseConfig& c, const TaitEos& eos,
         while (true) {
           V x = ctr;
           for (int d = 0; d < Dim; ++d) x[d] += static_cast<double>(idx[d]) * b.dx;
-          if ((x - ctr).norm() <= b.radius - 0.5 * b.dx + 1e-12 * b.dx) pts.push_back(x);
+          if (in_lattice_disc((x - ctr).norm(), b)) pts.push_back(x);
           int d = Dim - 1;
           while (d >= 0 && idx[d] == K) idx[d--] = -K;
           if (d < 0) break;

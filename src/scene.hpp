@@ -39,6 +39,15 @@ double estimate_particle_count(const CaseConfig& c);
 /// The largest smoothing length of the scene [m].
 double max_smoothing_length(const CaseConfig& c);
 
+/// Whether enumerate_scene() makes any particle of block b (a lattice circle
+/// or sphere of radius below dx/2 makes none).
+bool block_has_particles(const BlockSpec& b);
+
+/// The number of blocks of the domain decomposition (edges of block_cells
+/// kernel supports of h_max), estimated from the tank alone for the memory
+/// check before the decomposition exists.
+double estimate_block_count(const CaseConfig& c);
+
 TaitEos make_eos(const CaseConfig& c);
 
 }  // namespace sph

@@ -55,7 +55,7 @@ TEST(Config, GoodCaseResolvesDefaults) {
   EXPECT_EQ(c.boundary[1][1], sph::BoundaryType::Open);
   // Mach rule: c0 = sqrt(2 g H) / 0.1 with H = 1 m of water.
   EXPECT_NEAR(c.c0, std::sqrt(2 * 9.81 * 1.0) / 0.1, 1e-12);
-  EXPECT_EQ(c.refinement.mode, "none");
+  EXPECT_EQ(c.refinement.mode, sph::RefinementMode::None);
   EXPECT_DOUBLE_EQ(c.refinement.epsilon, 0.55);
   EXPECT_DOUBLE_EQ(c.refinement.alpha, 0.7);
   EXPECT_DOUBLE_EQ(c.decomposition.rebalance_trigger, 1.05);
@@ -71,7 +71,7 @@ TEST(Config, SetOverridesAnyKey) {
       {"resolution.dx=0.05", "blocks.0.upper=[1.5, 0.5]", "refinement.mode=dynamic", "fluid.sound_speed=40"});
   EXPECT_DOUBLE_EQ(c.dx, 0.05);
   EXPECT_DOUBLE_EQ(c.blocks[0].upper[0], 1.5);
-  EXPECT_EQ(c.refinement.mode, "dynamic");
+  EXPECT_EQ(c.refinement.mode, sph::RefinementMode::Dynamic);
   EXPECT_DOUBLE_EQ(c.c0, 40);
 }
 
@@ -101,14 +101,14 @@ TEST(Config, ShiftDensityCorrectionNeedsTheKernelCorrection) {
                        "particle_shifting.interface=0.5", "refinement.density=linear"});
   EXPECT_TRUE(c.kernel_correction);
   EXPECT_TRUE(c.shifting.correct_density);
-  EXPECT_TRUE(c.shifting.surface_tangential);
+  EXPECT_EQ(c.shifting.free_surface, sph::ShiftSurface::Tangential);
   EXPECT_EQ(c.shifting.interface, 0.5);
-  EXPECT_EQ(c.refinement.density, "linear");
+  EXPECT_EQ(c.refinement.density, sph::DaughterDensity::Linear);
   expect_error(kGood, {"particle_shifting.interface"}, {"particle_shifting.interface=0"});
-  EXPECT_FALSE(c.kernel_correction_surface);
+  EXPECT_EQ(c.kernel_correction_surface, sph::CorrectionSurface::Symmetric);
   const auto t = sph::parse_case(kGood, "case.yaml",
                                  {"kernel_correction.enabled=true", "kernel_correction.surface=tangential"});
-  EXPECT_TRUE(t.kernel_correction_surface);
+  EXPECT_EQ(t.kernel_correction_surface, sph::CorrectionSurface::Tangential);
   expect_error(kGood, {"kernel_correction.surface", "symmetric", "tangential"},
                {"kernel_correction.surface=normal"});
 }

@@ -599,12 +599,15 @@ TEST(Refine, WallRule) {
 }
 
 TEST(Refine, MakeParams) {
-  sph::CaseConfig c;
-  c.dx = 0.833334;
-  c.refinement.criterion = "zone";
-  c.refinement.pattern = "random_rotation";
-  c.refinement.max_level = 2;
-  c.refinement.zones = {sph::ZoneSpec{{0, 0}, {1, 1}}};
+  const sph::CaseConfig c = sph::parse_case(R"(name: t
+tank: {lower: [0, 0], upper: [8, 8]}
+gravity: [0, -9.81]
+resolution: {dx: 0.833334}
+time: {end: 1}
+blocks: [{shape: rectangle, lower: [0, 0], upper: [4, 2]}]
+refinement: {criterion: zone, pattern: random_rotation, max_level: 2, zones: [{lower: [0, 0], upper: [1, 1]}]}
+)",
+                                            "case.yaml", {});
   const auto p = rf::make_params(c);
   EXPECT_EQ(p.criterion, rf::Criterion::Zone);
   EXPECT_EQ(p.pattern, rf::Pattern::RandomRotation);
@@ -614,6 +617,4 @@ TEST(Refine, MakeParams) {
   EXPECT_EQ(p.epsilon, 0.55);
   EXPECT_EQ(p.alpha, 0.7);
   EXPECT_DOUBLE_EQ(rf::halo_margin(p), std::numbers::sqrt2 * 0.5 * 0.55 * 0.833334);
-  c.refinement.pattern = "hexagonal";
-  EXPECT_THROW(rf::make_params(c), sph::ConfigError);
 }
