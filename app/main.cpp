@@ -1,10 +1,12 @@
 // splitsph: command line (DESIGN.md "Interfaces the outside relies on").
 //   splitsph run CASE.yaml [--out DIR] [--set key.path=value ...] [--threads N]
 //   splitsph kernel-error [--h-over-dx X] [--step S] [--dimension 2|3] [--out DIR]
+//   splitsph keys [--reference FILE] [--markdown FILE]
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
 #include "app/kernel_error_cmd.hpp"
+#include "app/keys_cmd.hpp"
 #include "app/runner.hpp"
 #include "mpi/comm.hpp"
 #include "src/version.hpp"
@@ -42,6 +44,12 @@ int main(int argc, char** argv) {
     bool no_png = false;
     cmd_ke->add_flag("--no-png", no_png, "write the CSV only");
 
+    sph::KeysOptions keys;
+    auto* cmd_keys = app.add_subcommand(
+        "keys", "the case keys from the schema: a Markdown table on stdout, or the files below");
+    cmd_keys->add_option("--reference", keys.reference, "write cases/reference.yaml here");
+    cmd_keys->add_option("--markdown", keys.markdown, "write docs/case_keys.md here");
+
     try {
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -54,6 +62,8 @@ int main(int argc, char** argv) {
     } else if (*cmd_ke) {
       ke.png = !no_png;
       code = comm.root() ? sph::kernel_error_main(ke) : 0;
+    } else if (*cmd_keys) {
+      code = comm.root() ? sph::keys_main(keys) : 0;
     }
   }
   return code;

@@ -27,7 +27,7 @@ endfunction()
 
 splitsph_test(test_kernel SOURCES test_kernel.cpp LIBS sph_core)
 splitsph_test(test_cell_list SOURCES test_cell_list.cpp LIBS sph_core)
-splitsph_test(test_config SOURCES test_config.cpp LIBS sph_core)
+splitsph_test(test_config SOURCES test_config.cpp LIBS sph_core LABELS unit)
 splitsph_test(test_kernel_error SOURCES test_kernel_error.cpp LIBS sph_core)
 splitsph_test(test_refine SOURCES test_refine.cpp LIBS sph_core)
 splitsph_test(test_merge SOURCES test_merge.cpp LIBS sph_core)
@@ -46,6 +46,11 @@ add_test(NAME probes_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/probes_res
 set_tests_properties(probes_restart PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "restart;system")
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS system)
+# cases/reference.yaml, generated from the schema (test_config checks that it
+# is), runs as a case.
+add_test(NAME reference_case_runs COMMAND $<TARGET_FILE:splitsph> run ${CMAKE_SOURCE_DIR}/cases/reference.yaml
+                                          --set time.max_steps=1 --quiet --out reference_case_runs)
+set_tests_properties(reference_case_runs PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS system)
 # No allocation per step: a malloc-counting shim around a one-rank run.
 add_library(malloc_count SHARED malloc_count.c)
 target_link_libraries(malloc_count PRIVATE ${CMAKE_DL_LIBS})

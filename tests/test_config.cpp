@@ -1,11 +1,21 @@
 // Case files: every kind of bad input is rejected before a run with the file,
 // the line and the key path in the message; --set overrides any key; the
-// resolved parameters hold the defaults.
+// resolved parameters hold the defaults; the schema (src/config/case_schema.cpp)
+// maps every choice word to its enum, derives the defaults that depend on
+// other keys, checks the tank against the kernel support, and generates
+// cases/reference.yaml and docs/case_keys.md as committed.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
 #include <string>
 
 #include "src/config.hpp"
+#include "src/config/schema.hpp"
+#include "src/scene.hpp"
 
 namespace {
 
@@ -254,4 +264,203 @@ output:
   expect_error(k3, {"z_max"}, {"tank.boundaries.z_max=periodic"});
   expect_error(kGood, {"blocks.0.shape", "rectangle or a circle"}, {"blocks.0.shape=box"});
   expect_error(kGood, {"dimension", "2 or 3"}, {"dimension=4"});
+}
+
+// Every choice word parses to its enum (the one place the words live is the
+// schema), and any other word is refused naming the key and the words.
+TEST(Config, ChoiceWordsParseOnceIntoEnums) {
+  const auto c = sph::parse_case(
+      kGood, "case.yaml",
+      {"refinement.mode=dynamic", "refinement.criterion=velocity", "refinement.pattern=random_rotation",
+       "refinement.density=linear", "density_diffusion.model=antuono", "fluid.negative_pressure=clamp",
+       "fluid.initial_pressure=zero", "particle_shifting.free_surface=tangential",
+       "kernel_correction.surface=tangential", "tank.boundaries.y_min=free_slip"});
+  EXPECT_EQ(c.refinement.mode, sph::RefinementMode::Dynamic);
+  EXPECT_EQ(c.refinement.criterion, sph::RefinementCriterion::Velocity);
+  EXPECT_EQ(c.refinement.pattern, sph::SplitPattern::RandomRotation);
+  EXPECT_EQ(c.refinement.density, sph::DaughterDensity::Linear);
+  EXPECT_EQ(c.diffusion.model, sph::DiffusionModel::Antuono);
+  EXPECT_EQ(c.negative_pressure, sph::NegativePressure::Clamp);
+  EXPECT_EQ(c.initial_pressure, sph::InitialPressure::Zero);
+  EXPECT_EQ(c.shifting.free_surface, sph::ShiftSurface::Tangential);
+  EXPECT_EQ(c.kernel_correction_surface, sph::CorrectionSurface::Tangential);
+  EXPECT_EQ(c.boundary[1][0], sph::BoundaryType::FreeSlip);
+  EXPECT_EQ(c.resolved["refinement"]["pattern"].as<std::string>(), "random_rotation");
+  expect_error(kGood, {"--set refinement.mode", "'static' is not one of: none | dynamic"},
+               {"refinement.mode=static"});
+  expect_error(replace(kGood, "x_max: free_slip", "x_max: sticky"),
+               {"case.yaml:5", "tank.boundaries.x_max", "'sticky' is not one of: no_slip | free_slip"});
+
+  // Every word of every choice key outside the lists is accepted and kept as
+  // given; a word no key has is refused by each of them.
+  int keys = 0;
+  std::function<void(const sph::schema::Entry&, const std::string&)> visit =
+      [&](const sph::schema::Entry& sec, const std::string& prefix) {
+        for (const auto& ch : sec.children) {
+          const auto& e = *ch;
+          const std::string path = prefix + e.name;
+          if (e.type == sph::schema::Type::Section) visit(e, path + ".");
+          if (e.type != sph::schema::Type::Choice || e.applies) continue;
+          ++keys;
+          for (const auto& w : e.words) {
+            try {
+              const auto r = sph::parse_case(kGood, "case.yaml", {path + "=" + w.word});
+              std::stringstream p(path);
+              YAML::Node n = r.resolved;
+              for (std::string part; std::getline(p, part, '.');) {
+                const YAML::Node& cn = n;
+                n.reset(YAML::Node(cn[part]));
+              }
+              EXPECT_EQ(n.as<std::string>(), w.word) << path;
+            } catch (const sph::ConfigError& err) {  // a cross-key check (one periodic side), not the word
+              EXPECT_EQ(std::string(err.what()).find("is not one of"), std::string::npos) << err.what();
+            }
+          }
+          expect_error(kGood, {"--set " + path, "'nonsense' is not one of"}, {path + "=nonsense"});
+        }
+      };
+  visit(sph::schema::case_schema(), "");
+  EXPECT_GE(keys, 13);  // 4 sides, mode, criterion, pattern, density, model, 2 fluid, free_surface, surface
+}
+
+// Defaults that are functions of keys read before them.
+TEST(Config, DerivedDefaults) {
+  const auto c =
+      sph::parse_case(kGood, "case.yaml",
+                      {"time.cfl=0.4", "fluid.mach=0.05", "fluid.density=900", "tank.lower=[-0.5, 0]",
+                       "blocks.0.lower=[-0.5, 0]", "blocks.0.split=2", "refinement.velocity_threshold=3"});
+  const double vref = std::sqrt(2 * 9.81 * 1.0);  // the block's top is 1 m above the floor
+  EXPECT_DOUBLE_EQ(c.reference_speed, vref);
+  EXPECT_DOUBLE_EQ(c.c0, vref / 0.05);
+  EXPECT_DOUBLE_EQ(c.repulsion.strength, vref * vref);
+  EXPECT_DOUBLE_EQ(c.shifting.coefficient, 0.4 * 0.05);
+  EXPECT_DOUBLE_EQ(c.refinement.merge.velocity_threshold, 1.5);
+  EXPECT_DOUBLE_EQ(c.density_min, 450);
+  EXPECT_DOUBLE_EQ(c.density_max, 1800);
+  EXPECT_DOUBLE_EQ(c.blocks[0].dx, 0.1);
+  EXPECT_EQ(c.blocks[0].level, 2);
+  EXPECT_DOUBLE_EQ(c.output.surge_origin, -0.5);
+  EXPECT_DOUBLE_EQ(c.resolved["particle_shifting"]["coefficient"].as<double>(), 0.4 * 0.05);
+  // Given, a derived key wins, and what derives from it follows.
+  const auto g = sph::parse_case(kGood, "case.yaml", {"fluid.reference_speed=5", "fluid.sound_speed=40"});
+  EXPECT_DOUBLE_EQ(g.c0, 40);
+  EXPECT_DOUBLE_EQ(g.repulsion.strength, 25);
+  // A block's layout: rings in 2D; its dx follows resolution.dx in the file's
+  // units, scaled once (the resolved parameters keep the file's values).
+  const auto d = sph::parse_case(kGood, "case.yaml",
+                                 {"length_scale=2", "blocks=[{shape: circle, center: [1, 1], radius: 0.5}]"});
+  EXPECT_EQ(d.blocks[0].layout, sph::BlockSpec::Layout::Rings);
+  EXPECT_DOUBLE_EQ(d.dx, 0.2);
+  EXPECT_DOUBLE_EQ(d.blocks[0].dx, 0.2);
+  EXPECT_DOUBLE_EQ(d.blocks[0].radius, 1.0);
+  EXPECT_DOUBLE_EQ(d.resolved["blocks"][0]["dx"].as<double>(), 0.1);
+  // A derived default is range-checked too: no gravity and no sound speed.
+  expect_error(kGood, {"fluid.sound_speed", "out of range", "give it when there is no gravity"},
+               {"gravity=[0, 0]"});
+}
+
+// What the Runner's constructor and initialise() checked, now checks of the
+// schema with the file and the keys in the message.
+TEST(Config, TankAgainstTheKernelSupport) {
+  // kGood: h = 1.3 * 0.1, twice the support 4 h = 0.52 m.
+  expect_error(kGood,
+               {"case.yaml", "tank.upper", "walls of axis x are 0.500000 m apart", "4 h_max = 0.520000"},
+               {"tank.upper=[0.5, 2]", "blocks.0.upper=[0.5, 1]"});
+  expect_error(replace(kGood, "upper: [2, 2]", "upper: [2, 0.51]"),
+               {"case.yaml:4", "tank.upper", "walls of axis y"},
+               {"tank.boundaries.y_max=no_slip", "blocks.0.upper=[1, 0.5]"});
+  // One wall and an open side: no mirror on the other side, no limit.
+  EXPECT_NO_THROW(sph::parse_case(
+      kGood, "case.yaml", {"tank.upper=[0.5, 2]", "blocks.0.upper=[0.5, 1]", "tank.boundaries.x_max=open"}));
+  expect_error(kGood, {"case.yaml", "tank.upper", "periodic axis", "axis x is 0.500000 m"},
+               {"tank.upper=[0.5, 2]", "blocks.0.upper=[0.5, 1]", "tank.boundaries.x_min=periodic",
+                "tank.boundaries.x_max=periodic"});
+  // A smaller h (static splits halve it) makes the same tank fit.
+  EXPECT_NO_THROW(sph::parse_case(kGood, "case.yaml",
+                                  {"tank.upper=[0.5, 2]", "blocks.0.upper=[0.5, 1]", "blocks.0.split=1"}));
+}
+
+// The scene-has-particles check agrees with the particles the scene makes:
+// a lattice disc keeps its centre point up to radius dx/2 (less 1e-12 dx).
+TEST(Config, SceneWithoutParticles) {
+  for (const double r : {0.03, 0.05 - 2e-13, 0.05 - 0.5e-13, 0.05, 0.07}) {
+    const std::string blocks =
+        "blocks=[{shape: circle, layout: lattice, center: [1, 1], radius: " + std::to_string(r) + "}]";
+    char exact[64];
+    std::snprintf(exact, sizeof exact, "blocks.0.radius=%.17g", r);
+    const bool makes_particles = r >= 0.05 - 1e-13;
+    if (!makes_particles) {
+      expect_error(kGood, {"case.yaml", "'blocks'", "no particles"}, {blocks, exact});
+      continue;
+    }
+    const auto c = sph::parse_case(kGood, "case.yaml", {blocks, exact});
+    std::size_t n = 0;
+    sph::enumerate_scene<2>(c, sph::make_eos(c), [&](const sph::SceneParticle<2>&) { ++n; });
+    EXPECT_GT(n, 0u) << r;
+    EXPECT_TRUE(sph::block_has_particles(c.blocks[0])) << r;
+  }
+  // A rectangle or a ring disc always has a particle; one empty block among others is no error.
+  EXPECT_NO_THROW(sph::parse_case(kGood, "case.yaml",
+                                  {"blocks=[{shape: circle, layout: lattice, center: [1, 1], radius: 0.01}, "
+                                   "{shape: circle, center: [1, 1], "
+                                   "radius: 0.01}]"}));
+}
+
+// The memory check's estimate reads the parsed case alone: the block count of
+// the decomposition from the tank, h_max and decomposition.block_cells.
+TEST(Config, MemoryEstimateFromTheCase) {
+  const auto c = sph::load_case(SPLITSPH_SOURCE_DIR "/cases/dambreak.yaml", {});
+  // 150 m x 60 m, edge 2 (support) x 1.3 x 0.833334 x 2 (block_cells) = 4.33 m: 35 x 14 blocks.
+  EXPECT_DOUBLE_EQ(sph::estimate_block_count(c), 35.0 * 14.0);
+  EXPECT_DOUBLE_EQ(sph::estimate_particle_count(c), 30.0 * 30.0);
+}
+
+namespace {
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+// cases/reference.yaml and docs/case_keys.md are what the schema generates;
+// regenerate them with the command in the message.
+TEST(Config, ReferenceFilesAreGeneratedFromTheSchema) {
+  const char* regenerate =
+      "regenerate: build/splitsph keys --reference cases/reference.yaml --markdown docs/case_keys.md";
+  EXPECT_EQ(read_file(SPLITSPH_SOURCE_DIR "/cases/reference.yaml"), sph::case_reference_yaml()) << regenerate;
+  EXPECT_EQ(read_file(SPLITSPH_SOURCE_DIR "/docs/case_keys.md"), sph::case_keys_markdown()) << regenerate;
+}
+
+// The generated reference is a valid case that names every key of the
+// schema (in 2D), and its resolved parameters hold every key.
+TEST(Config, ReferenceCoversEverySchemaKey) {
+  const std::string text = sph::case_reference_yaml();
+  const auto c = sph::parse_case(text, "reference.yaml", {});
+  EXPECT_EQ(c.blocks.size(), 2u);
+  EXPECT_FALSE(c.output.points.empty());
+  int keys = 0;
+  std::function<void(const sph::schema::Entry&, const YAML::Node&, const std::string&)> visit =
+      [&](const sph::schema::Entry& sec, const YAML::Node& res, const std::string& prefix) {
+        std::set<std::string> names;
+        for (const auto& ch : sec.children) {
+          const auto& e = *ch;
+          if (e.type == sph::schema::Type::Check) {
+            EXPECT_FALSE(e.doc.empty()) << prefix << ": a check without doc";
+            continue;
+          }
+          EXPECT_TRUE(names.insert(e.name).second) << prefix + e.name << " declared twice";
+          EXPECT_TRUE(!e.doc.empty() || e.type == sph::schema::Type::Section)
+              << prefix + e.name << ": no doc";
+          if (e.applies) continue;  // 3D only
+          ++keys;
+          EXPECT_TRUE(res[e.name].IsDefined()) << prefix + e.name << " not in the resolved parameters";
+          EXPECT_NE(text.find(e.name + ":"), std::string::npos)
+              << prefix + e.name << " not in reference.yaml";
+          if (e.type == sph::schema::Type::Section) visit(e, res[e.name], prefix + e.name + ".");
+        }
+      };
+  visit(sph::schema::case_schema(), c.resolved, "");
+  EXPECT_GE(keys, 80);
 }
