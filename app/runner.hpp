@@ -1,7 +1,12 @@
-// One run of a case: set-up, the time loop, outputs. Runner::step() shows
-// every phase of a time step and every communication call in order.
+// One run of a case: set-up and the time loop. Runner::step() shows every
+// phase of a time step and every communication call in order. The Runner
+// delegates: the run's counters live in one RunState (app/run_state.hpp),
+// the files in Outputs (app/outputs.hpp), the measurements written to them
+// in app/measurements.hpp, the memory check, threads and stop requests in
+// app/environment.hpp.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -9,6 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "app/exit_codes.hpp"
+#include "app/measurements.hpp"
+#include "app/run_state.hpp"
 #include "mpi/comm.hpp"
 #include "mpi/decomposition.hpp"
 #include "src/boundary.hpp"
@@ -17,23 +25,10 @@
 #include "src/integrator.hpp"
 #include "src/physics.hpp"
 #include "src/probes.hpp"
+#include "src/refine/merge.hpp"
 #include "src/refine/refine.hpp"
 
 namespace sph::app {
-
-/// Exit codes of `splitsph run` (README "Exit codes and failures"). A
-/// failure every rank sees alike (bad input, a blow-up, an agreed I/O error)
-/// returns the code on every rank; a failure of one rank alone (its write
-/// failed) prints its message from that rank and aborts the job with the
-/// code (MPI_Abort; mpirun exits with it).
-enum ExitCode : int {
-  kExitOk = 0,
-  kExitInternal = 1,      ///< an unexpected error (a bug, out of memory)
-  kExitBadInput = 2,      ///< case file, --set, SPLITSPH_FAULT, checkpoint given, too big for the machine
-  kExitCheckpointed = 3,  ///< stopped early (signal, STOP file) after writing a checkpoint
-  kExitBlowUp = 4,        ///< non-finite or out-of-range state; snapshots/blowup_NNNNNN.h5 written
-  kExitIo = 5,            ///< an output could not be written
-};
 
 /// A blow-up, thrown on every rank together after the message was printed.
 class BlowUpError : public std::runtime_error {
@@ -51,11 +46,8 @@ struct RunOptions {
   std::string restart;        ///< checkpoint to continue from, or "latest"
 };
 
-/// Wall-clock seconds per phase on this rank.
-struct PhaseTimes {
-  double neighbour = 0, pairs = 0, integration = 0, halo = 0, migration = 0, rebalance = 0, refine = 0,
-         output = 0, probes = 0, merge = 0;
-};
+template <int Dim>
+class Outputs;
 
 /// One run in Dim = 2 or 3 dimensions (explicitly instantiated for both in
 /// runner.cpp; run_main picks the one the case's `dimension` names).
@@ -84,16 +76,20 @@ class Runner {
   const ParticleSet<Dim>& particles() const { return ps_; }
   const CaseConfig& config() const { return cfg_; }
   Decomposition<Dim>& decomposition() { return *decomp_; }
-  double time() const { return time_; }
-  std::uint64_t steps() const { return step_; }
-  double dt() const { return dt_; }
-  std::uint64_t wall_crossings() const { return wall_crossings_; }
+  /// The run's state and counters (this rank's parts of the kRankSum ones).
+  const RunState& state() const { return state_; }
+  double time() const { return state_.simulated_time; }
+  std::uint64_t steps() const { return state_.steps; }
+  double dt() const { return state_.dt; }
+  std::uint64_t wall_crossings() const { return state_.wall_crossings; }  ///< this rank's
   const PhaseTimes& times() const { return times_; }
-  double particle_steps() const { return particle_steps_; }
-  std::uint64_t particles_split() const { return particles_split_; }
-  std::uint64_t particles_merged() const { return particles_merged_; }  ///< merged parents (global)
-  double merge_energy_change() const { return merge_energy_change_; }   ///< kinetic energy, all waves [J]
-  std::uint64_t rebalances() const { return rebalances_; }
+  double particle_steps() const { return state_.particle_steps; }
+  std::uint64_t particles_split() const { return state_.particles_split; }
+  std::uint64_t particles_merged() const { return state_.particles_merged; }  ///< merged parents (global)
+  double merge_energy_change() const {
+    return state_.merge_energy_change;
+  }  ///< kinetic energy, all waves [J]
+  std::uint64_t rebalances() const { return state_.rebalances; }
   /// Front position Z [m] (global max), as written to surge_front.csv.
   double surge_front() const;
   /// Water height [m] at probe x (2D) or (x, y) (3D; y unused in 2D),
@@ -125,10 +121,23 @@ class Runner {
   void update_cell_size();
   void refine_wave();  ///< refinement criterion, splits, then a rebalance if the load moved
   void merge_wave();   ///< calm counters, sibling merges, then a rebalance if the load moved
+  /// The merges' energy and angular-momentum changes of one wave, summed in
+  /// parent-id order over all ranks (collective): [kinetic, angular z].
+  std::array<double, 2> merge_changes(const std::vector<refine::MergeStats::Change>& mine) const;
   void rebalance(bool force);
+  /// Open-side outflow, periodic wrap and wall guard after the drift: this
+  /// rank's particles_left, mass_left and wall_crossings.
+  void apply_boundaries();
+  /// Particle shifting: the positions move by the evaluation's dr (v, rho
+  /// unchanged: momentum is untouched); the drift of the next step starts
+  /// from there.
+  void shift_positions();
   void write_diagnostics();
   void write_probes();
   void write_snapshot();
+  /// Whether output.checkpoint_every or output.checkpoint_wall_interval
+  /// asks for a checkpoint now (collective: rank 0's clock decides).
+  bool checkpoint_due() const;
   /// Blow-up check of the owned particles after the drift (one pass, one
   /// reduction), before any float-to-int cast of a position; throws
   /// BlowUpError on every rank after writing snapshots/blowup_NNNNNN.h5.
@@ -153,47 +162,15 @@ class Runner {
   ParticleSet<Dim> ps_;
   CellList<Dim> cells_;
   PairLoop<Dim> loop_;
-
-  double time_ = 0, dt_ = 0, dt_next_ = 0;
-  std::uint64_t step_ = 0;
-  double particle_steps_ = 0;
-  std::uint64_t wall_crossings_ = 0;
-  std::uint64_t particles_left_ = 0;  ///< through open sides (this rank's count)
-  double mass_left_ = 0;
-  std::uint64_t global_particles_ = 0;
-  double next_snapshot_ = 0;
-  double last_snapshot_time_ = -1;
-  std::uint64_t checkpoint_index_ = 0;
-  double next_checkpoint_ = 0;
-  std::chrono::steady_clock::time_point last_checkpoint_wall_;
-  double refine_seconds_before_ = 0, rebalance_seconds_before_ = 0;  ///< from a restart
-  void open_outputs(bool append);
-  bool stop_requested();
-  std::string stop_path_;  ///< OUT/STOP
-  std::uint64_t snapshot_index_ = 0;
-  double imbalance_ = 1;
   bool refining_ = false;
-  bool rebalance_pending_ = false;
   refine::Params refine_;
-  std::uint64_t particles_split_ = 0, refused_wall_ = 0, waves_ = 0;
-  std::uint64_t particles_merged_ = 0, merge_waves_ = 0;  ///< global
-  /// Merged groups with siblings on more than one rank (global; depends on
-  /// the decomposition, so not in checkpoints: counted since this job began).
-  std::uint64_t merges_across_ranks_ = 0;
-  std::uint64_t adopted_ = 0;      ///< of particles_merged_, groups of orphans (global)
-  std::uint64_t next_origin_ = 0;  ///< the next fresh original id (refine::adopt); global
-  double merge_energy_change_ = 0, merge_angular_change_ = 0;      ///< global sums over all merges
-  double merge_energy_wave_max_ = 0, merge_angular_wave_max_ = 0;  ///< largest |change| of one wave
-  double merge_seconds_before_ = 0;                                ///< from a restart
-  int level_columns_ = 1;                     ///< diagnostics.csv particles_level_0 .. level_columns_ - 1
-  std::vector<double> diag_sums_, diag_row_;  ///< write_diagnostics scratch (no allocation per row)
-  std::uint64_t rebalances_ = 0, particles_moved_ = 0;
-  RebalanceStats last_rebalance_;
-  PhaseTimes times_;
-  std::chrono::steady_clock::time_point start_, last_progress_;
 
-  struct Outputs;
-  std::unique_ptr<Outputs> io_;
+  RunState state_;      ///< time, step, schedule and every counter
+  double dt_next_ = 0;  ///< the last evaluation's dt limit (global)
+  PhaseTimes times_;
+  std::unique_ptr<Outputs<Dim>> outputs_;
+  Diagnostics<Dim> diagnostics_{1};
+  std::chrono::steady_clock::time_point start_, last_progress_, last_checkpoint_wall_;
 };
 
 extern template class Runner<2>;

@@ -120,20 +120,24 @@ int main(int argc, char** argv) {
   sph::io::CheckpointState st;
   st.case_name = "bench";
   st.parameters = "case: bench\n";
+  // A few scalars of a run's state (the run writes about 35).
+  st.scalars = {{"simulated_time", 0.5, {}}, {"dt", 1e-5, {}}, {"steps", std::uint64_t{1000}, {}}};
 
   // One untimed round first: the reads then refill an allocated set (the
   // first touch of ~140 MB of fresh ParticleSet memory costs more than the
   // read itself here, and is not I/O).
   sph::ParticleSet<2> in;
   sph::io::write_checkpoint(comm, path, ps, st);
-  (void)sph::io::read_checkpoint(comm, path, "bench", in);
+  (void)sph::io::read_checkpoint(comm, path, "bench", in, st.scalars);
   std::vector<double> write_s, hot_s, cold_s;
   bool evicted = true;
   for (int rep = 0; rep < repeat; ++rep) {
     write_s.push_back(timed(comm, [&] { sph::io::write_checkpoint(comm, path, ps, st); }));
-    hot_s.push_back(timed(comm, [&] { (void)sph::io::read_checkpoint(comm, path, "bench", in); }));
+    hot_s.push_back(
+        timed(comm, [&] { (void)sph::io::read_checkpoint(comm, path, "bench", in, st.scalars); }));
     if (comm.root()) evicted = evict(path) && evicted;
-    cold_s.push_back(timed(comm, [&] { (void)sph::io::read_checkpoint(comm, path, "bench", in); }));
+    cold_s.push_back(
+        timed(comm, [&] { (void)sph::io::read_checkpoint(comm, path, "bench", in, st.scalars); }));
     if (comm.sum(static_cast<std::uint64_t>(in.n_owned)) != n)
       comm.abort("bench_checkpoint: wrong particle count read");
   }

@@ -11,9 +11,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
 #include <system_error>
 #include <thread>
 #include <utility>
+#include <variant>
 
 #include "io/snapshot.hpp"
 #include "src/version.hpp"
@@ -27,53 +29,11 @@ namespace fs = std::filesystem;
 constexpr std::string_view kFormat = "splitsph-checkpoint";
 constexpr const char* kDelayVariable = kCheckpointDelayVariable;
 
-// The scalars of CheckpointState, one root attribute each, named as the member.
-// Reading and writing both go through these lists (a new member is one line).
-struct DoubleMember {
-  const char* name;
-  double CheckpointState::*member;
-};
-struct CountMember {
-  const char* name;
-  std::uint64_t CheckpointState::*member;
-};
-constexpr DoubleMember kDoubles[] = {
-    {"time", &CheckpointState::time},
-    {"dt", &CheckpointState::dt},
-    {"particle_steps", &CheckpointState::particle_steps},
-    {"next_snapshot", &CheckpointState::next_snapshot},
-    {"last_snapshot_time", &CheckpointState::last_snapshot_time},
-    {"next_checkpoint", &CheckpointState::next_checkpoint},
-    {"refine_seconds", &CheckpointState::refine_seconds},
-    {"rebalance_seconds", &CheckpointState::rebalance_seconds},
-    {"mass_left", &CheckpointState::mass_left},
-    {"last_rebalance_imbalance_before", &CheckpointState::last_rebalance_before},
-    {"last_rebalance_imbalance_after", &CheckpointState::last_rebalance_after},
-    {"last_rebalance_seconds", &CheckpointState::last_rebalance_seconds},
-    {"merge_seconds", &CheckpointState::merge_seconds},
-    {"merge_energy_change", &CheckpointState::merge_energy_change},
-    {"merge_angular_momentum_change", &CheckpointState::merge_angular_change},
-    {"merge_energy_change_wave_max", &CheckpointState::merge_energy_wave_max},
-    {"merge_angular_momentum_change_wave_max", &CheckpointState::merge_angular_wave_max},
-};
-constexpr CountMember kCounts[] = {
-    {"step", &CheckpointState::step},
-    {"wall_crossings", &CheckpointState::wall_crossings},
-    {"snapshot_index", &CheckpointState::snapshot_index},
-    {"checkpoint_index", &CheckpointState::checkpoint_index},
-    {"particles_split", &CheckpointState::particles_split},
-    {"rebalances", &CheckpointState::rebalances},
-    {"particles_moved", &CheckpointState::particles_moved},
-    {"waves", &CheckpointState::waves},
-    {"splits_refused_near_wall", &CheckpointState::splits_refused_near_wall},
-    {"rebalance_pending", &CheckpointState::rebalance_pending},
-    {"particles_left", &CheckpointState::particles_left},
-    {"last_rebalance_moved", &CheckpointState::last_rebalance_moved},
-    {"particles_merged", &CheckpointState::particles_merged},
-    {"merge_waves", &CheckpointState::merge_waves},
-    {"merges_by_adoption", &CheckpointState::merges_by_adoption},
-    {"next_origin", &CheckpointState::next_origin},
-};
+// The layout's own root attributes; a scalar of the state may not take one
+// of these names.
+constexpr std::string_view kLayoutAttributes[] = {"format",        "format_version", "code_version",
+                                                  "case_name",     "parameters",     "dimension",
+                                                  "ranks_written", "particles"};
 
 std::string prefix(const std::string& path) { return "sph::io: checkpoint '" + path + "': "; }
 
@@ -152,46 +112,57 @@ std::uint64_t check_datasets(const Location& root, const std::string& path) {
   return particles;
 }
 
+/// format_version, read first: a newer layout may well lack the others.
+int check_format_version(const Location& root, const std::string& path) {
+  if (!root.has_attribute("format_version")) fail(path, "missing attribute 'format_version'");
+  const int version = root.read_attribute<int>("format_version");
+  if (version < kOldestCheckpointFormatVersion || version > kCheckpointFormatVersion)
+    fail(path, "format_version " + std::to_string(version) + " written by splitsph " +
+                   (root.has_attribute("code_version") ? root.read_attribute<std::string>("code_version")
+                                                       : std::string("(unknown)")) +
+                   ", this splitsph " + std::string(sph::version()) + " reads format_version " +
+                   std::to_string(kCheckpointFormatVersion) + " (and the older " +
+                   std::to_string(kOldestCheckpointFormatVersion) + ") only");
+  return version;
+}
+
+/// The scalars `wanted` (names and types) with the values stored in a file of
+/// format_version `version`.
+std::vector<CheckpointScalar> read_scalars(const Location& root, const std::string& path, int version,
+                                           const std::vector<CheckpointScalar>& wanted) {
+  std::vector<CheckpointScalar> out = wanted;
+  for (CheckpointScalar& s : out) {
+    const std::string& name = version == 3 && !s.format3_name.empty() ? s.format3_name : s.name;
+    if (!root.has_attribute(name)) fail(path, "missing attribute " + in_quotes(name));
+    if (std::holds_alternative<double>(s.value))
+      s.value = root.read_attribute<double>(name);
+    else
+      s.value = root.read_attribute<std::uint64_t>(name);
+  }
+  return out;
+}
+
 /// Checks everything read_checkpoint() promises to check, in the order a
-/// reader would want to hear about it, and returns the stored state and the
-/// particle count. Only reads metadata; throws io::Error naming `path`.
-///
-/// Compatibility: a checkpoint is readable when its format_version equals
-/// kCheckpointFormatVersion, whatever code_version wrote it. code_version is
-/// recorded for people, never compared: bump kCheckpointFormatVersion when
-/// the layout or the meaning of a stored value changes.
+/// reader would want to hear about it, and returns the stored state (the
+/// scalars `wanted`) and the particle count. Only reads metadata; throws
+/// io::Error naming `path`. Compatibility: see the header.
 template <int Dim>
 CheckpointState check_checkpoint(const Location& root, const std::string& path,
-                                 const std::string& expected_case, std::uint64_t& particles) {
+                                 const std::string& expected_case,
+                                 const std::vector<CheckpointScalar>& wanted, std::uint64_t& particles) {
   if (!root.has_attribute("format")) fail(path, "missing attribute 'format': not a splitsph checkpoint");
   const auto format = root.read_attribute<std::string>("format");
   if (format != kFormat)
     fail(path, "not a splitsph checkpoint: attribute 'format' is " + in_quotes(format) + ", expected " +
                    in_quotes(kFormat));
-  const std::vector<std::string> required = [] {
-    std::vector<std::string> r = {"format_version", "code_version",  "case_name", "parameters",
-                                  "dimension",      "ranks_written", "particles"};
-    for (const auto& d : kDoubles) r.emplace_back(d.name);
-    for (const auto& c : kCounts) r.emplace_back(c.name);
-    return r;
-  }();
-  // format_version first: a newer layout may well lack the others.
-  if (!root.has_attribute("format_version")) fail(path, "missing attribute 'format_version'");
-  const int version = root.read_attribute<int>("format_version");
-  if (version != kCheckpointFormatVersion)
-    fail(path, "format_version " + std::to_string(version) + " written by splitsph " +
-                   (root.has_attribute("code_version") ? root.read_attribute<std::string>("code_version")
-                                                       : std::string("(unknown)")) +
-                   ", this splitsph " + std::string(sph::version()) + " reads format_version " +
-                   std::to_string(kCheckpointFormatVersion) + " only");
-  for (const std::string& name : required)
+  CheckpointState st;
+  st.format_version = check_format_version(root, path);
+  for (const std::string_view name : kLayoutAttributes)
     if (!root.has_attribute(name)) fail(path, "missing attribute " + in_quotes(name));
   const int dim = root.read_attribute<int>("dimension");
   if (dim != Dim)
     fail(path, "dimension " + std::to_string(dim) + " (a " + std::to_string(dim) +
                    "D checkpoint), this run is " + std::to_string(Dim) + "D");
-
-  CheckpointState st;
   st.case_name = root.read_attribute<std::string>("case_name");
   if (!expected_case.empty() && st.case_name != expected_case)
     fail(path,
@@ -199,17 +170,30 @@ CheckpointState check_checkpoint(const Location& root, const std::string& path,
   st.parameters = root.read_attribute<std::string>("parameters");
   st.code_version = root.read_attribute<std::string>("code_version");
   (void)root.read_attribute<int>("ranks_written");  // any rank count may read it; checked for its type
-  for (const auto& d : kDoubles) st.*d.member = root.read_attribute<double>(d.name);
-  for (const auto& c : kCounts) st.*c.member = root.read_attribute<std::uint64_t>(c.name);
+  st.scalars = read_scalars(root, path, st.format_version, wanted);
   particles = check_datasets<Dim>(root, path);
   return st;
+}
+
+/// The scalars' names are unique and none is a layout attribute's (the same
+/// verdict on every rank: all pass the same list).
+void check_scalar_names(const std::vector<CheckpointScalar>& scalars) {
+  std::vector<std::string_view> seen(std::begin(kLayoutAttributes), std::end(kLayoutAttributes));
+  for (const CheckpointScalar& s : scalars) {
+    if (s.name.empty()) throw std::invalid_argument("sph::io::write_checkpoint: a scalar without a name");
+    if (std::find(seen.begin(), seen.end(), s.name) != seen.end())
+      throw std::invalid_argument("sph::io::write_checkpoint: scalar name " + in_quotes(s.name) +
+                                  " repeated or taken by the layout");
+    seen.push_back(s.name);
+  }
 }
 
 /// Rank 0's check with the POSIX driver: distinguishes a missing file, a
 /// file that is not HDF5, and one HDF5 cannot open (truncated, damaged).
 /// Returns the error message, empty when the checkpoint is sound.
 template <int Dim>
-std::string precheck(const std::string& path, const std::string& expected_case) {
+std::string precheck(const std::string& path, const std::string& expected_case,
+                     const std::vector<CheckpointScalar>& wanted) {
   try {
     std::error_code ec;
     if (!fs::exists(path, ec)) fail(path, "no such file");
@@ -233,7 +217,7 @@ std::string precheck(const std::string& path, const std::string& expected_case) 
                      (detail.empty() ? "" : ": HDF5 says: " + detail));
     }
     std::uint64_t particles = 0;
-    (void)check_checkpoint<Dim>(*file, path, expected_case, particles);
+    (void)check_checkpoint<Dim>(*file, path, expected_case, wanted, particles);
   } catch (const Error& e) {
     return e.what();
   }
@@ -317,6 +301,7 @@ std::string checkpoint_name(std::uint64_t index) {
 template <int Dim>
 void write_checkpoint(const mpi::Comm& comm, const std::string& path, const ParticleSet<Dim>& ps,
                       const CheckpointState& st) {
+  check_scalar_names(st.scalars);
   const double delay = injected_delay(comm);
   const std::string tmp = path + ".tmp";
   create_parent_directories(comm, path);
@@ -332,8 +317,8 @@ void write_checkpoint(const mpi::Comm& comm, const std::string& path, const Part
     file.write_attribute("dimension", Dim);
     file.write_attribute("ranks_written", comm.size());
     file.write_attribute("particles", particles);
-    for (const auto& d : kDoubles) file.write_attribute(d.name, st.*d.member);
-    for (const auto& c : kCounts) file.write_attribute(c.name, st.*c.member);
+    for (const CheckpointScalar& sc : st.scalars)
+      std::visit([&](auto v) { file.write_attribute(sc.name, v); }, sc.value);
     {
       const Group g = file.create_group(kParticlesGroup);
       write_particle_fields(g, comm, ps, kCheckpoint);
@@ -365,10 +350,11 @@ void write_checkpoint(const mpi::Comm& comm, const std::string& path, const Part
 
 template <int Dim>
 CheckpointState read_checkpoint(const mpi::Comm& comm, const std::string& path,
-                                const std::string& expected_case, ParticleSet<Dim>& ps) {
+                                const std::string& expected_case, ParticleSet<Dim>& ps,
+                                const std::vector<CheckpointScalar>& scalars) {
   // 1. Rank 0 checks the file alone; every rank throws its verdict. Nothing
   //    collective happens on a bad file, so nothing can hang.
-  const std::string root_error = comm.root() ? precheck<Dim>(path, expected_case) : std::string();
+  const std::string root_error = comm.root() ? precheck<Dim>(path, expected_case, scalars) : std::string();
   if (comm.any(!root_error.empty())) throw Error(comm.broadcast(root_error), true);
 
   // 2. Collective open and read. Each rank repeats the (metadata-only) checks
@@ -379,7 +365,7 @@ CheckpointState read_checkpoint(const mpi::Comm& comm, const std::string& path,
   std::string error;
   try {
     file.emplace(File::open(comm, path));
-    st = check_checkpoint<Dim>(*file, path, expected_case, particles);
+    st = check_checkpoint<Dim>(*file, path, expected_case, scalars, particles);
   } catch (const Error& e) {
     error = e.what();
   }
@@ -436,7 +422,7 @@ void prune_checkpoints(const std::string& dir, int keep) {
   template void write_checkpoint<D>(const mpi::Comm&, const std::string&, const ParticleSet<D>&,        \
                                     const CheckpointState&);                                            \
   template CheckpointState read_checkpoint<D>(const mpi::Comm&, const std::string&, const std::string&, \
-                                              ParticleSet<D>&);
+                                              ParticleSet<D>&, const std::vector<CheckpointScalar>&);
 SPH_IO_INSTANTIATE(2)
 SPH_IO_INSTANTIATE(3)
 #undef SPH_IO_INSTANTIATE

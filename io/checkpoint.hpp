@@ -9,14 +9,21 @@
 //   /                     attributes: format ("splitsph-checkpoint"),
 //                         format_version (int), code_version, case_name,
 //                         parameters (resolved case, YAML text), dimension,
-//                         ranks_written, particles (uint64), and the scalars
-//                         of CheckpointState below (one attribute each)
+//                         ranks_written, particles (uint64), and the caller's
+//                         scalars (CheckpointState::scalars: one float64 or
+//                         uint64 attribute each, under its own name)
 //   /particles/<field>    every kCheckpoint field of ParticleSet
 //
-// Compatibility: a checkpoint is read when its format_version equals
-// kCheckpointFormatVersion, whatever code_version wrote it; code_version is
-// recorded for people and never compared. Bump kCheckpointFormatVersion when
-// the layout or the meaning of a stored value changes.
+// The io layer does not know what the scalars mean: the run passes them as
+// a list of names and values (app/run_state.hpp holds the run's list and
+// names them as run.json does).
+//
+// Compatibility: a checkpoint is read when its format_version is between
+// kOldestCheckpointFormatVersion and kCheckpointFormatVersion, whatever
+// code_version wrote it; code_version is recorded for people and never
+// compared. A scalar whose name changed since an older format carries its
+// old name (CheckpointScalar::format3_name). Bump kCheckpointFormatVersion
+// when the layout or the meaning of a stored value changes.
 //
 // Fault injection: if the environment variable
 // SPLITSPH_CHECKPOINT_DELAY_SECONDS is set (a number >= 0), write_checkpoint
@@ -29,6 +36,7 @@
 
 #include <cstdint>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "io/hdf5_file.hpp"
@@ -37,9 +45,25 @@
 
 namespace sph::io {
 
-inline constexpr int kCheckpointFormatVersion = 3;  ///< 2: waves, ..., mass_left added; 3: merging
+/// 2: waves, ..., mass_left added; 3: merging; 4: the run's scalars named as
+/// in run.json (time -> simulated_time, step -> steps, waves ->
+/// refinement_waves, particles_moved -> particles_moved_by_rebalance).
+inline constexpr int kCheckpointFormatVersion = 4;
+/// The oldest format_version read_checkpoint() still reads (its scalars by
+/// their format3_name).
+inline constexpr int kOldestCheckpointFormatVersion = 3;
 /// Environment variable of the fault injection above.
 inline constexpr const char* kCheckpointDelayVariable = "SPLITSPH_CHECKPOINT_DELAY_SECONDS";
+
+/// One scalar of the run's state: a root attribute `name` holding a float64
+/// or a uint64.
+struct CheckpointScalar {
+  std::string name;
+  std::variant<double, std::uint64_t> value;
+  /// Reading only: the attribute's name in a format_version 3 file, where it
+  /// was another (empty: the same name).
+  std::string format3_name;
+};
 
 /// Everything besides the particle fields that a run needs to continue bit
 /// for bit.
@@ -47,33 +71,8 @@ struct CheckpointState {
   std::string case_name;
   std::string parameters;  ///< resolved parameters (YAML text)
   std::string code_version;
-  double time = 0;
-  double dt = 0;  ///< the next step's dt
-  std::uint64_t step = 0;
-  double particle_steps = 0;
-  std::uint64_t wall_crossings = 0;
-  std::uint64_t snapshot_index = 0;  ///< next snapshot's number
-  double next_snapshot = 0;
-  double last_snapshot_time = -1;
-  std::uint64_t checkpoint_index = 0;  ///< next checkpoint's number
-  double next_checkpoint = 0;
-  std::uint64_t particles_split = 0;
-  std::uint64_t rebalances = 0;
-  std::uint64_t particles_moved = 0;
-  double refine_seconds = 0, rebalance_seconds = 0;  ///< accumulated cost so far
-  std::uint64_t waves = 0;                           ///< refinement waves that split something
-  std::uint64_t splits_refused_near_wall = 0;
-  std::uint64_t rebalance_pending = 0;  ///< 1: a wave's rebalance waits for the next evaluation
-  std::uint64_t particles_left = 0;     ///< through open sides (global)
-  double mass_left = 0;                 ///< their mass (global) [kg/m]
-  /// The last rebalance's figures (run.json last_rebalance).
-  double last_rebalance_before = 1, last_rebalance_after = 1, last_rebalance_seconds = 0;
-  std::uint64_t last_rebalance_moved = 0;
-  /// Coarsening (refinement.merge): counts and sums so far (global).
-  std::uint64_t particles_merged = 0, merge_waves = 0, merges_by_adoption = 0;
-  std::uint64_t next_origin = 0;  ///< the next fresh original id of an adopted group
-  double merge_seconds = 0, merge_energy_change = 0, merge_angular_change = 0;
-  double merge_energy_wave_max = 0, merge_angular_wave_max = 0;
+  std::vector<CheckpointScalar> scalars;          ///< names unique, none a layout attribute above
+  int format_version = kCheckpointFormatVersion;  ///< read_checkpoint(): the file's
 };
 
 /// Collective. Writes `path` (via path + ".tmp" and a rename on rank 0),
@@ -81,21 +80,26 @@ struct CheckpointState {
 /// are written; an empty st.code_version writes sph::version(). H5Fflush
 /// (which syncs the file through MPI-IO) before the close; no rank returns
 /// before the rename is done. On failure every rank throws and the .tmp is
-/// removed.
+/// removed. A scalar name that is empty, repeated or one of the layout's own
+/// attributes is a std::invalid_argument before anything is written.
 template <int Dim>
 void write_checkpoint(const mpi::Comm& comm, const std::string& path, const ParticleSet<Dim>& ps,
                       const CheckpointState& st);
 
 /// Collective. Validates the file (format, format_version, dimension,
-/// case_name == expected_case, code compatibility, every dataset present with
-/// the right shape and type, counts consistent) and reads an even slab of the
-/// particles into `ps` (owned entries only). Throws io::Error naming the file
-/// and what is wrong, on every rank (never a hang on some ranks): rank 0
-/// checks the file alone first, the ranks agree, then all read. An empty
-/// `expected_case` accepts any case. Non-checkpoint fields of `ps` are zero.
+/// case_name == expected_case, every scalar of `scalars` present with its
+/// type, every dataset present with the right shape and type, counts
+/// consistent) and reads an even slab of the particles into `ps` (owned
+/// entries only). `scalars` names the scalars to read and their types (the
+/// values are ignored); the result holds them in the same order with the
+/// file's values. Throws io::Error naming the file and what is wrong, on
+/// every rank (never a hang on some ranks): rank 0 checks the file alone
+/// first, the ranks agree, then all read. An empty `expected_case` accepts
+/// any case. Non-checkpoint fields of `ps` are zero.
 template <int Dim>
 CheckpointState read_checkpoint(const mpi::Comm& comm, const std::string& path,
-                                const std::string& expected_case, ParticleSet<Dim>& ps);
+                                const std::string& expected_case, ParticleSet<Dim>& ps,
+                                const std::vector<CheckpointScalar>& scalars);
 
 /// "checkpoint_NNNNNN.h5" (at least six digits) for checkpoint number `index`.
 std::string checkpoint_name(std::uint64_t index);

@@ -83,6 +83,6 @@ echo "local_chain: $((k + 1)) jobs, $((SECONDS - start)) s; comparing $a and $b"
 # schedule), so the snapshot numbering differs too.
 /usr/bin/python3 tools/compare_snapshots.py "$a" "$b" --ignore-attrs ranks_written refine_seconds \
   snapshot_index last_snapshot_time \
-  rebalance_seconds rebalances particles_moved checkpoint_index last_rebalance_imbalance_before \
+  rebalance_seconds rebalances particles_moved_by_rebalance checkpoint_index last_rebalance_imbalance_before \
   last_rebalance_imbalance_after last_rebalance_seconds last_rebalance_moved || fail "final states differ"
 echo "local_chain: PASS"

@@ -37,6 +37,7 @@ splitsph_test(test_pair_loop SOURCES test_pair_loop.cpp LIBS sph_core)
 splitsph_test(test_boundary SOURCES test_boundary.cpp LIBS sph_core)
 splitsph_test(test_snapshot SOURCES test_snapshot.cpp LIBS sph_io RANKS 1 2 3)
 splitsph_test(test_checkpoint SOURCES test_checkpoint.cpp mpi_main.cpp LIBS sph_io RANKS 1 2 3)
+splitsph_test(test_run_state SOURCES test_run_state.cpp mpi_main.cpp LIBS sph_app RANKS 1 2)
 splitsph_test(test_decomposition SOURCES test_decomposition.cpp mpi_main.cpp LIBS sph_mpi RANKS 1 2 3 4)
 include(${CMAKE_CURRENT_SOURCE_DIR}/restart_fixtures.cmake)
 add_test(NAME kill_during_checkpoint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_during_checkpoint.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
@@ -44,6 +45,13 @@ set_tests_properties(kill_during_checkpoint PROPERTIES PROCESSORS 2 ENVIRONMENT 
                      LABELS system)
 add_test(NAME probes_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/probes_restart.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
 set_tests_properties(probes_restart PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "restart;system")
+add_test(NAME checkpoint_formats COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_formats.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
+set_tests_properties(checkpoint_formats PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "restart;system")
+# No function body in src/, mpi/, io/, app/ longer than 120 lines (the
+# allowlist, with its reasons, is in the script).
+add_test(NAME function_lengths COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/function_lengths.py
+         --root ${CMAKE_SOURCE_DIR})
+set_tests_properties(function_lengths PROPERTIES LABELS unit)
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS system)
 # cases/reference.yaml, generated from the schema (test_config checks that it

@@ -1,6 +1,7 @@
 // io/checkpoint: write on P ranks, read back on the same P ranks in even
 // slabs, bit for bit (every kCheckpoint field set from the particle id, and
-// every CheckpointState member); every kind of bad checkpoint is an io::Error
+// every scalar of the state); format_version 3 files read under the former
+// names, other versions refused; every kind of bad checkpoint is an io::Error
 // naming the file and the problem, on every rank; latest_checkpoint() skips
 // .tmp and incomplete files; prune_checkpoints() keeps the newest K; the
 // fault-injection delay holds the write between the datasets and the rename.
@@ -18,8 +19,10 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <thread>
+#include <variant>
 #include <vector>
 
 #include "io/checkpoint.hpp"
@@ -130,26 +133,32 @@ void check_from_id(const ParticleSet<Dim>& s, std::size_t i) {
   });
 }
 
+/// A run's state as the runner stores it: doubles and counts, some with
+/// their format_version 3 names, with values whose bits are easy to lose
+/// (-0.0, the double after 0.5, a count above 2^32).
 io::CheckpointState make_state() {
   io::CheckpointState st;
   st.case_name = "dam_break";
   st.parameters = "case: dam_break\nresolution: {dx: 0.01, h_over_dx: 1.3}\ntime: {end: 1.5}\n";
   st.code_version = "0.1.0-test";
-  st.time = 0.1 + 0.2;
-  st.dt = 1e-5 / 3;
-  st.step = 123456789012ull;
-  st.particle_steps = 1.5e12 + 0.25;
-  st.wall_crossings = 7;
-  st.snapshot_index = 42;
-  st.next_snapshot = 0.35;
-  st.last_snapshot_time = -0.0;
-  st.checkpoint_index = 4;
-  st.next_checkpoint = std::nextafter(0.5, 1.0);
-  st.particles_split = 99;
-  st.rebalances = 3;
-  st.particles_moved = (std::uint64_t{1} << 40) + 1;
-  st.refine_seconds = 12.5;
-  st.rebalance_seconds = 1.0 / 7;
+  using U = std::uint64_t;
+  st.scalars = {
+      {"simulated_time", 0.1 + 0.2, "time"},
+      {"dt", 1e-5 / 3, {}},
+      {"steps", U{123456789012ull}, "step"},
+      {"particle_steps", 1.5e12 + 0.25, {}},
+      {"wall_crossings", U{7}, {}},
+      {"snapshot_index", U{42}, {}},
+      {"next_snapshot", 0.35, {}},
+      {"last_snapshot_time", -0.0, {}},
+      {"checkpoint_index", U{4}, {}},
+      {"next_checkpoint", std::nextafter(0.5, 1.0), {}},
+      {"particles_split", U{99}, {}},
+      {"rebalances", U{3}, {}},
+      {"particles_moved_by_rebalance", (U{1} << 40) + 1, "particles_moved"},
+      {"refine_seconds", 12.5, {}},
+      {"rebalance_seconds", 1.0 / 7, {}},
+  };
   return st;
 }
 
@@ -157,23 +166,18 @@ void expect_same_state(const io::CheckpointState& a, const io::CheckpointState& 
   EXPECT_EQ(a.case_name, b.case_name);
   EXPECT_EQ(a.parameters, b.parameters);
   EXPECT_EQ(a.code_version, b.code_version);
-#define SPH_EXPECT_BITS(m) EXPECT_TRUE(same_bits(a.m, b.m)) << #m << ": " << a.m << " vs " << b.m
-  SPH_EXPECT_BITS(time);
-  SPH_EXPECT_BITS(dt);
-  SPH_EXPECT_BITS(step);
-  SPH_EXPECT_BITS(particle_steps);
-  SPH_EXPECT_BITS(wall_crossings);
-  SPH_EXPECT_BITS(snapshot_index);
-  SPH_EXPECT_BITS(next_snapshot);
-  SPH_EXPECT_BITS(last_snapshot_time);
-  SPH_EXPECT_BITS(checkpoint_index);
-  SPH_EXPECT_BITS(next_checkpoint);
-  SPH_EXPECT_BITS(particles_split);
-  SPH_EXPECT_BITS(rebalances);
-  SPH_EXPECT_BITS(particles_moved);
-  SPH_EXPECT_BITS(refine_seconds);
-  SPH_EXPECT_BITS(rebalance_seconds);
-#undef SPH_EXPECT_BITS
+  ASSERT_EQ(a.scalars.size(), b.scalars.size());
+  for (std::size_t k = 0; k < a.scalars.size(); ++k) {
+    const auto &x = a.scalars[k], &y = b.scalars[k];
+    EXPECT_EQ(x.name, y.name);
+    ASSERT_EQ(x.value.index(), y.value.index()) << x.name << ": one is a double, the other a count";
+    std::visit(
+        [&](auto v) {
+          const auto w = std::get<decltype(v)>(y.value);
+          EXPECT_TRUE(same_bits(v, w)) << x.name << ": " << v << " vs " << w;
+        },
+        x.value);
+  }
 }
 
 /// Runs f, expects an io::Error whose message contains every needle.
@@ -224,7 +228,7 @@ void replace_dataset(const std::string& path, const char* name, std::uint64_t ro
 template <int Dim = 2>
 io::CheckpointState read(const std::string& path, const std::string& expected_case = "dam_break") {
   ParticleSet<Dim> ps;
-  return io::read_checkpoint(comm(), path, expected_case, ps);
+  return io::read_checkpoint(comm(), path, expected_case, ps, make_state().scalars);
 }
 
 // --- round trip ------------------------------------------------------------------
@@ -252,8 +256,9 @@ void round_trip(const std::string& path) {
   }
   ParticleSet<Dim> in;
   in.resize(5);  // whatever was there goes
-  const io::CheckpointState back = io::read_checkpoint(comm(), path, "dam_break", in);
+  const io::CheckpointState back = io::read_checkpoint(comm(), path, "dam_break", in, st.scalars);
   expect_same_state(back, st);
+  EXPECT_EQ(back.format_version, io::kCheckpointFormatVersion);
   const io::Slab slab = io::even_slab(comm(), n);
   ASSERT_EQ(in.n_owned, slab.count);
   EXPECT_EQ(in.n_halo, 0u);
@@ -342,15 +347,74 @@ TEST(BadCheckpoint, WrongFormat) {
 }
 
 TEST(BadCheckpoint, OtherFormatVersion) {
-  const std::string path = scratch("format_version_2.h5");
+  // A newer format and one older than the oldest still read: refused, naming
+  // the version found, its writer, and the versions this code reads.
+  for (const int v : {io::kCheckpointFormatVersion + 1, io::kOldestCheckpointFormatVersion - 1}) {
+    const std::string path = scratch("format_version_" + std::to_string(v) + ".h5");
+    write_good<2>(path);
+    modify(path, [&](io::File& f) {
+      f.write_attribute("format_version", v);
+      f.write_attribute("code_version", "7.0.0");
+    });
+    expect_io_error([&] { read(path); },
+                    {path, "format_version " + std::to_string(v) + " written by splitsph 7.0.0",
+                     "reads format_version " + std::to_string(io::kCheckpointFormatVersion) +
+                         " (and the older " + std::to_string(io::kOldestCheckpointFormatVersion) + ") only"});
+  }
+}
+
+/// Makes a checkpoint written now look like one of format_version 3: the
+/// scalars that had other names get them back.
+void to_format_3(const std::string& path) {
+  modify(path, [](io::File& f) {
+    f.write_attribute("format_version", 3);
+    for (const auto& sc : make_state().scalars) {
+      if (!sc.format3_name.empty()) {
+        ASSERT_GE(H5Arename(f.hid(), sc.name.c_str(), sc.format3_name.c_str()), 0) << sc.name;
+      }
+    }
+  });
+}
+
+TEST(Checkpoint, ReadsFormat3UnderTheFormerNames) {
+  static_assert(io::kOldestCheckpointFormatVersion == 3);
+  const std::string path = scratch("format_3.h5");
+  write_good<2>(path);
+  to_format_3(path);
+  const io::CheckpointState back = read(path);
+  EXPECT_EQ(back.format_version, 3);
+  expect_same_state(back, make_state());  // under today's names
+}
+
+TEST(BadCheckpoint, Format3NeedsTheFormerNames) {
+  // format_version 3 with today's names is not what a version 3 wrote.
+  const std::string path = scratch("format_3_new_names.h5");
+  write_good<2>(path);
+  modify(path, [](io::File& f) { f.write_attribute("format_version", 3); });
+  expect_io_error([&] { read(path); }, {path, "missing attribute 'time'"});
+}
+
+TEST(BadCheckpoint, ScalarOfWrongType) {
+  const std::string path = scratch("steps_double.h5");
   write_good<2>(path);
   modify(path, [](io::File& f) {
-    f.write_attribute("format_version", io::kCheckpointFormatVersion + 1);
-    f.write_attribute("code_version", "7.0.0");
+    ASSERT_GE(H5Adelete(f.hid(), "steps"), 0);
+    f.write_attribute("steps", 1.0);
   });
-  expect_io_error([&] { read(path); },
-                  {path, "format_version " + std::to_string(io::kCheckpointFormatVersion + 1), "7.0.0",
-                   "reads format_version " + std::to_string(io::kCheckpointFormatVersion)});
+  expect_io_error([&] { read(path); }, {path, "'steps'", "expected an integer"});
+}
+
+TEST(Checkpoint, ScalarNamesMustBeUniqueAndNotTheLayouts) {
+  // The same list on every rank: every rank throws before writing anything.
+  const std::string path = scratch("bad_names.h5");
+  for (const char* name : {"dt", "particles", "format_version", ""}) {
+    io::CheckpointState st = make_state();
+    st.scalars.push_back({name, 1.0, {}});
+    EXPECT_THROW(io::write_checkpoint(comm(), path, make_set<2>(), st), std::invalid_argument) << name;
+  }
+  comm().barrier();
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
 }
 
 TEST(BadCheckpoint, AttributeOfWrongType) {
