@@ -65,56 +65,7 @@ class CellList {
     inv_ = 1.0 / cell_size;
     origin_ = origin;
     h_max_ = 0;
-    for (int d = 0; d < Dim; ++d) {
-      lo_[d] = std::numeric_limits<std::int64_t>::max();
-      hi_[d] = std::numeric_limits<std::int64_t>::min();
-    }
-    // Cell coordinates and the bounding box, threaded; the first bad entry
-    // (non-positive h, a coordinate off the grid) is reported after.
-    const auto nn = static_cast<std::int64_t>(n);
-    std::int64_t bad = nn;
-    double hmax = 0, hmin = std::numeric_limits<double>::infinity();
-#pragma omp parallel reduction(min : bad, hmin) reduction(max : hmax)
-    {
-      IVec<Dim> lo = IVec<Dim>::Constant(std::numeric_limits<std::int64_t>::max());
-      IVec<Dim> hi = IVec<Dim>::Constant(std::numeric_limits<std::int64_t>::min());
-#pragma omp for schedule(static) nowait
-      for (std::int64_t i = 0; i < nn; ++i) {
-        const auto u = static_cast<std::size_t>(i);
-        bool ok = h[u] > 0 && std::isfinite(h[u]);
-        hmax = std::max(hmax, ok ? h[u] : 0.0);
-        hmin = std::min(hmin, ok ? h[u] : hmin);
-        for (int d = 0; d < Dim; ++d) {
-          // A float-to-integer cast of a non-finite or huge value is
-          // undefined: refuse it (the runner's blow-up check stops a NaN
-          // state before).
-          const double f = std::floor((x[u][d] - origin[d]) * inv_);
-          const bool on_grid = std::abs(f) < kMaxCoord;
-          ok = ok && on_grid;
-          const auto c = on_grid ? static_cast<std::int64_t>(f) : 0;
-          lo[d] = std::min(lo[d], c);
-          hi[d] = std::max(hi[d], c);
-        }
-        if (!ok) bad = std::min(bad, i);
-      }
-#pragma omp critical(cell_list_box)
-      {
-        lo_ = lo_.cwiseMin(lo);
-        hi_ = hi_.cwiseMax(hi);
-      }
-    }
-    h_max_ = hmax;
-    if (bad < nn) {
-      const auto i = static_cast<std::size_t>(bad);
-      if (!(h[i] > 0) || !std::isfinite(h[i]))
-        throw std::domain_error("CellList::build: entry " + std::to_string(i) + " (id " +
-                                std::to_string(id[i]) + ") has smoothing length " + std::to_string(h[i]));
-      int d = 0;
-      while (d + 1 < Dim && std::abs(std::floor((x[i][d] - origin[d]) * inv_)) < kMaxCoord) ++d;
-      throw std::domain_error("CellList::build: entry " + std::to_string(i) + " (id " +
-                              std::to_string(id[i]) + ") has coordinate " + std::to_string(x[i][d]) +
-                              " on axis " + std::to_string(d) + ", outside the cell grid");
-    }
+    const double hmin = scan(x, id, h, n, origin);
     std::uint64_t ncells = 1;
     for (int d = 0; d < Dim; ++d) {
       if (n == 0) {
@@ -132,58 +83,10 @@ class CellList {
     // 64-bit keys and bisection per row (slower: the paper's dynamic dam
     // break at h/dx 1 took 2.1x as long with the bound at 4 cells per entry).
     dense_ = ncells <= 32 * n + 4096 && ncells < (std::uint64_t{1} << 32);
-    if (dense_) {
-      key_.resize(n);
-#pragma omp parallel for schedule(static)
-      for (std::int64_t i = 0; i < nn; ++i)
-        key_[static_cast<std::size_t>(i)] =
-            static_cast<std::uint32_t>(linear(cell_of(x[static_cast<std::size_t>(i)])));
-      // Counting sort by cell (stable), then by id inside each cell.
-      // start_[c + 1] counts, then ends; filling backwards (stable: entries
-      // of a cell in input order) leaves start_[c] at the cell's beginning.
-      start_.assign(ncells + 1, 0);
-      for (std::size_t i = 0; i < n; ++i) ++start_[key_[i] + 1];
-      for (std::uint64_t c = 0; c < ncells; ++c) start_[c + 1] += start_[c];
-      for (std::size_t i = n; i-- > 0;) order_[--start_[key_[i] + 1]] = static_cast<std::uint32_t>(i);
-      // Now start_[c + 1] is cell c's beginning: shift back by one.
-      for (std::uint64_t c = 0; c < ncells; ++c) start_[c] = start_[c + 1];
-      start_[ncells] = static_cast<std::uint32_t>(n);
-      const auto nc = static_cast<std::int64_t>(ncells);
-#pragma omp parallel for schedule(dynamic, 4096)
-      for (std::int64_t c = 0; c < nc; ++c) {
-        const auto cu = static_cast<std::size_t>(c);
-        std::uint32_t* b = order_.data() + start_[cu];
-        std::uint32_t* e = order_.data() + start_[cu + 1];
-        if (e - b <= 1) continue;
-        if (e - b > 32) {
-          std::sort(b, e, [&](std::uint32_t a, std::uint32_t bb) { return id[a] < id[bb]; });
-          continue;
-        }
-        // Insertion sort by id: a cell holds a few entries.
-        for (std::uint32_t* p = b + 1; p < e; ++p) {
-          const std::uint32_t v = *p;
-          std::uint32_t* q = p;
-          while (q > b && id[*(q - 1)] > id[v]) {
-            *q = *(q - 1);
-            --q;
-          }
-          *q = v;
-        }
-      }
-    } else {
-      // Far-flung particles: sort by (cell, id) and find rows by bisection.
-      std::vector<std::uint64_t>& key = sparse_key_;
-      key.resize(n);
-#pragma omp parallel for schedule(static)
-      for (std::int64_t i = 0; i < nn; ++i)
-        key[static_cast<std::size_t>(i)] = linear(cell_of(x[static_cast<std::size_t>(i)]));
-      for (std::size_t i = 0; i < n; ++i) order_[i] = static_cast<std::uint32_t>(i);
-      std::sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) {
-        return key[a] != key[b] ? key[a] < key[b] : id[a] < id[b];
-      });
-      sorted_keys_.resize(n);
-      for (std::size_t k = 0; k < n; ++k) sorted_keys_[k] = key[order_[k]];
-    }
+    if (dense_)
+      sort_dense(x, id, n, ncells);
+    else
+      sort_sparse(x, id, n);
     build_h_bound(x, n > 0 ? hmin : 0.0, h, n);
   }
 
@@ -311,6 +214,122 @@ class CellList {
   bool dense() const { return dense_; }
 
  private:
+  /// build(), first pass: the cell coordinates' bounding box (lo_, hi_)
+  /// and h_max_, threaded; the first bad entry (non-positive h, a
+  /// coordinate off the grid) is reported after. Returns the smallest h.
+  double scan(const std::vector<V>& x, const std::vector<std::uint64_t>& id, const std::vector<double>& h,
+              std::size_t n, const V& origin) {
+    for (int d = 0; d < Dim; ++d) {
+      lo_[d] = std::numeric_limits<std::int64_t>::max();
+      hi_[d] = std::numeric_limits<std::int64_t>::min();
+    }
+    const auto nn = static_cast<std::int64_t>(n);
+    std::int64_t bad = nn;
+    double hmax = 0, hmin = std::numeric_limits<double>::infinity();
+#pragma omp parallel reduction(min : bad, hmin) reduction(max : hmax)
+    {
+      IVec<Dim> lo = IVec<Dim>::Constant(std::numeric_limits<std::int64_t>::max());
+      IVec<Dim> hi = IVec<Dim>::Constant(std::numeric_limits<std::int64_t>::min());
+#pragma omp for schedule(static) nowait
+      for (std::int64_t i = 0; i < nn; ++i) {
+        const auto u = static_cast<std::size_t>(i);
+        bool ok = h[u] > 0 && std::isfinite(h[u]);
+        hmax = std::max(hmax, ok ? h[u] : 0.0);
+        hmin = std::min(hmin, ok ? h[u] : hmin);
+        for (int d = 0; d < Dim; ++d) {
+          // A float-to-integer cast of a non-finite or huge value is
+          // undefined: refuse it (the runner's blow-up check stops a NaN
+          // state before).
+          const double f = std::floor((x[u][d] - origin[d]) * inv_);
+          const bool on_grid = std::abs(f) < kMaxCoord;
+          ok = ok && on_grid;
+          const auto c = on_grid ? static_cast<std::int64_t>(f) : 0;
+          lo[d] = std::min(lo[d], c);
+          hi[d] = std::max(hi[d], c);
+        }
+        if (!ok) bad = std::min(bad, i);
+      }
+#pragma omp critical(cell_list_box)
+      {
+        lo_ = lo_.cwiseMin(lo);
+        hi_ = hi_.cwiseMax(hi);
+      }
+    }
+    h_max_ = hmax;
+    if (bad < nn) {
+      const auto i = static_cast<std::size_t>(bad);
+      if (!(h[i] > 0) || !std::isfinite(h[i]))
+        throw std::domain_error("CellList::build: entry " + std::to_string(i) + " (id " +
+                                std::to_string(id[i]) + ") has smoothing length " + std::to_string(h[i]));
+      int d = 0;
+      while (d + 1 < Dim && std::abs(std::floor((x[i][d] - origin[d]) * inv_)) < kMaxCoord) ++d;
+      throw std::domain_error("CellList::build: entry " + std::to_string(i) + " (id " +
+                              std::to_string(id[i]) + ") has coordinate " + std::to_string(x[i][d]) +
+                              " on axis " + std::to_string(d) + ", outside the cell grid");
+    }
+    return hmin;
+  }
+
+  /// build(), dense grid: counting sort by cell (a start per cell), then by
+  /// id inside each cell.
+  void sort_dense(const std::vector<V>& x, const std::vector<std::uint64_t>& id, std::size_t n,
+                  std::uint64_t ncells) {
+    const auto nn = static_cast<std::int64_t>(n);
+    key_.resize(n);
+#pragma omp parallel for schedule(static)
+    for (std::int64_t i = 0; i < nn; ++i)
+      key_[static_cast<std::size_t>(i)] =
+          static_cast<std::uint32_t>(linear(cell_of(x[static_cast<std::size_t>(i)])));
+    // Counting sort by cell (stable), then by id inside each cell.
+    // start_[c + 1] counts, then ends; filling backwards (stable: entries
+    // of a cell in input order) leaves start_[c] at the cell's beginning.
+    start_.assign(ncells + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) ++start_[key_[i] + 1];
+    for (std::uint64_t c = 0; c < ncells; ++c) start_[c + 1] += start_[c];
+    for (std::size_t i = n; i-- > 0;) order_[--start_[key_[i] + 1]] = static_cast<std::uint32_t>(i);
+    // Now start_[c + 1] is cell c's beginning: shift back by one.
+    for (std::uint64_t c = 0; c < ncells; ++c) start_[c] = start_[c + 1];
+    start_[ncells] = static_cast<std::uint32_t>(n);
+    const auto nc = static_cast<std::int64_t>(ncells);
+#pragma omp parallel for schedule(dynamic, 4096)
+    for (std::int64_t c = 0; c < nc; ++c) {
+      const auto cu = static_cast<std::size_t>(c);
+      std::uint32_t* b = order_.data() + start_[cu];
+      std::uint32_t* e = order_.data() + start_[cu + 1];
+      if (e - b <= 1) continue;
+      if (e - b > 32) {
+        std::sort(b, e, [&](std::uint32_t a, std::uint32_t bb) { return id[a] < id[bb]; });
+        continue;
+      }
+      // Insertion sort by id: a cell holds a few entries.
+      for (std::uint32_t* p = b + 1; p < e; ++p) {
+        const std::uint32_t v = *p;
+        std::uint32_t* q = p;
+        while (q > b && id[*(q - 1)] > id[v]) {
+          *q = *(q - 1);
+          --q;
+        }
+        *q = v;
+      }
+    }
+  }
+
+  /// build(), sparse grid: sort by (cell, id) and find rows by bisection.
+  void sort_sparse(const std::vector<V>& x, const std::vector<std::uint64_t>& id, std::size_t n) {
+    const auto nn = static_cast<std::int64_t>(n);
+    std::vector<std::uint64_t>& key = sparse_key_;
+    key.resize(n);
+#pragma omp parallel for schedule(static)
+    for (std::int64_t i = 0; i < nn; ++i)
+      key[static_cast<std::size_t>(i)] = linear(cell_of(x[static_cast<std::size_t>(i)]));
+    for (std::size_t i = 0; i < n; ++i) order_[i] = static_cast<std::uint32_t>(i);
+    std::sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return key[a] != key[b] ? key[a] < key[b] : id[a] < id[b];
+    });
+    sorted_keys_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) sorted_keys_[k] = key[order_[k]];
+  }
+
   /// The entries of the row of cells from `first` to `extra` cells further
   /// along the last axis (consecutive keys): one range of order(), found in
   /// start_ (dense) or by bisection of the sorted keys (sparse).

@@ -119,13 +119,12 @@ std::vector<std::uint32_t> select_candidates(const ParticleSet<Dim>& ps, const P
   return out;
 }
 
-template <int Dim>
-SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::vector<std::uint32_t>& parents,
-                 const Params& p, const Walls<Dim>& walls, const TaitEos& eos) {
-  using V = Vec<Dim>;
-  using Kernel = CubicSpline<Dim>;
-  constexpr int kDaughters = 1 << Dim;  // the square's (2D) or the cube's (3D) corners
+namespace {
 
+/// split()'s preconditions on its arguments.
+template <int Dim>
+void check_split_arguments(const ParticleSet<Dim>& ps, const CellList<Dim>& cells,
+                           const std::vector<std::uint32_t>& parents, const Params& p) {
   if (cells.size() != ps.size())
     throw std::logic_error("refine::split: the cell list has " + std::to_string(cells.size()) +
                            " entries, the particle set " + std::to_string(ps.size()));
@@ -141,98 +140,94 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
       throw std::invalid_argument("refine::split: particle id " + std::to_string(ps.id[n]) + " is at level " +
                                   std::to_string(ps.level[n]) + ", max_level " + std::to_string(p.max_level));
   }
-  SplitStats stats;
-  if (parents.empty()) {
-    ps.drop_copies();
-    return stats;
-  }
+}
 
-  // A daughter's CSPM sum runs over the entries j with |x_d - x_j| < 2 h_j,
-  // h_j <= cells.h_bound(x_d): one ball query per daughter, wherever it lies.
+/// The wall rule: a daughter closer than wall_clearance d_ref(level + 1) to
+/// a wall keeps the parent whole.
+template <int Dim, std::size_t N>
+bool too_close_to_wall(const std::array<Vec<Dim>, N>& xd, const Params& p, const Walls<Dim>& walls, int lev) {
+  const double clearance = p.wall_clearance * p.d_ref(lev + 1);
+  bool too_close = false;
+  for (const Vec<Dim>& x : xd)
+    for (int d = 0; d < Dim; ++d)
+      for (int sd = 0; sd < 2; ++sd)
+        if (walls.is_wall(d, sd) && walls.distance(x, d, sd) < clearance) too_close = true;
+  return too_close;
+}
 
-  // --- 1. everything from the pre-split configuration ----------------------
-  struct Daughter {
-    V x;
-    double rho;
-  };
-  std::vector<Daughter> dau;
-  std::vector<std::uint32_t> accepted;
-  dau.reserve(kDaughters * parents.size());
-  accepted.reserve(parents.size());
-  for (const std::uint32_t n : parents) {
-    const int lev = ps.level[n];
-    const std::array<V, kDaughters> off = daughter_offsets<Dim>(p, ps.id[n], lev);
-    std::array<V, kDaughters> xd;
-    for (int k = 0; k < kDaughters; ++k)
-      xd[static_cast<std::size_t>(k)] = ps.x[n] + off[static_cast<std::size_t>(k)];
-
-    // Wall rule.
-    const double clearance = p.wall_clearance * p.d_ref(lev + 1);
-    bool too_close = false;
-    for (const V& x : xd)
-      for (int d = 0; d < Dim; ++d)
-        for (int sd = 0; sd < 2; ++sd)
-          if (walls.is_wall(d, sd) && walls.distance(x, d, sd) < clearance) too_close = true;
-    if (too_close) {
-      ++stats.refused_wall;
-      continue;
-    }
-
-    const auto& ord = cells.order();
-    // term(j, W(x - x_j, h_j)) for every entry j with |x - x_j| < 2 h_j, in
-    // cell-list order.
-    auto own_kernel_sum = [&](const V& x, auto&& term) {
-      cells.for_each_range(x, 2.0 * cells.h_bound(x), [&](std::uint32_t b, std::uint32_t e) {
-        for (std::uint32_t q = b; q < e; ++q) {
-          const std::uint32_t j = ord[q];
-          const double hj = ps.h[j];
-          const double r2 = (x - ps.x[j]).squaredNorm();
-          if (r2 >= 4.0 * hj * hj) continue;
-          term(j, Kernel::W(std::sqrt(r2), hj));
-        }
-      });
-    };
-    for (const V& x : xd) {
-      double num = 0.0, den = 0.0;
-      V xw = V::Zero();  // sum_j w_j (x_j - x), w_j = V_j W_dj (linear_density)
-      own_kernel_sum(x, [&](std::uint32_t j, double W) {
-        num += ps.m[j] * W;
-        den += ps.m[j] / ps.rho[j] * W;
-        if (p.linear_density) xw += (ps.m[j] / ps.rho[j] * W) * (ps.x[j] - x);
-      });
-      if (!(den > 0))
-        throw std::logic_error("refine::split: no neighbour at a daughter of particle id " +
-                               std::to_string(ps.id[n]));
-      double rho_d = num / den;
-      if (p.linear_density) {
-        // Second pass over the same entries: the weighted moments about the
-        // centroid xbar = x + xw/den, then rho_d = rhobar + (x - xbar) . G.
-        const V xbar = x + xw / den;
-        const double rhobar = rho_d;
-        Eigen::Matrix<double, Dim, Dim> M = Eigen::Matrix<double, Dim, Dim>::Zero();
-        V bvec = V::Zero();
-        own_kernel_sum(x, [&](std::uint32_t j, double W) {
-          const double w = ps.m[j] / ps.rho[j] * W;
-          const V y = ps.x[j] - xbar;
-          M.noalias() += (w * y) * y.transpose();
-          bvec += (w * (ps.rho[j] - rhobar)) * y;
-        });
-        const double tr = M.trace() / Dim;
-        if (tr > 0 && M.determinant() > 1e-3 * std::pow(tr, Dim))
-          rho_d = rhobar + (x - xbar).dot(M.inverse() * bvec);
+/// The CSPM density of a daughter at x (of the parent with id `parent_id`)
+/// from the pre-split configuration: the sum over the entries j with
+/// |x - x_j| < 2 h_j, h_j <= cells.h_bound(x) (one ball query, wherever x
+/// lies), in cell-list order; with p.linear_density, corrected to first
+/// order by the weighted moments about the centroid.
+template <int Dim>
+double daughter_density(const ParticleSet<Dim>& ps, const CellList<Dim>& cells, const Vec<Dim>& x,
+                        const Params& p, std::uint64_t parent_id) {
+  using V = Vec<Dim>;
+  using Kernel = CubicSpline<Dim>;
+  const auto& ord = cells.order();
+  // term(j, W(x - x_j, h_j)) for every entry j with |x - x_j| < 2 h_j, in
+  // cell-list order.
+  auto own_kernel_sum = [&](auto&& term) {
+    cells.for_each_range(x, 2.0 * cells.h_bound(x), [&](std::uint32_t b, std::uint32_t e) {
+      for (std::uint32_t q = b; q < e; ++q) {
+        const std::uint32_t j = ord[q];
+        const double hj = ps.h[j];
+        const double r2 = (x - ps.x[j]).squaredNorm();
+        if (r2 >= 4.0 * hj * hj) continue;
+        term(j, Kernel::W(std::sqrt(r2), hj));
       }
-      dau.push_back({x, rho_d});
-    }
-    accepted.push_back(n);
+    });
+  };
+  double num = 0.0, den = 0.0;
+  V xw = V::Zero();  // sum_j w_j (x_j - x), w_j = V_j W_dj (linear_density)
+  own_kernel_sum([&](std::uint32_t j, double W) {
+    num += ps.m[j] * W;
+    den += ps.m[j] / ps.rho[j] * W;
+    if (p.linear_density) xw += (ps.m[j] / ps.rho[j] * W) * (ps.x[j] - x);
+  });
+  if (!(den > 0))
+    throw std::logic_error("refine::split: no neighbour at a daughter of particle id " +
+                           std::to_string(parent_id));
+  double rho_d = num / den;
+  if (p.linear_density) {
+    // Second pass over the same entries: the weighted moments about the
+    // centroid xbar = x + xw/den, then rho_d = rhobar + (x - xbar) . G.
+    const V xbar = x + xw / den;
+    const double rhobar = rho_d;
+    Eigen::Matrix<double, Dim, Dim> M = Eigen::Matrix<double, Dim, Dim>::Zero();
+    V bvec = V::Zero();
+    own_kernel_sum([&](std::uint32_t j, double W) {
+      const double w = ps.m[j] / ps.rho[j] * W;
+      const V y = ps.x[j] - xbar;
+      M.noalias() += (w * y) * y.transpose();
+      bvec += (w * (ps.rho[j] - rhobar)) * y;
+    });
+    const double tr = M.trace() / Dim;
+    if (tr > 0 && M.determinant() > 1e-3 * std::pow(tr, Dim))
+      rho_d = rhobar + (x - xbar).dot(M.inverse() * bvec);
   }
+  return rho_d;
+}
 
-  // --- 2. modify: append daughters, remove parents, drop copies ------------
-  ps.drop_copies();
+template <int Dim>
+struct Daughter {
+  Vec<Dim> x;
+  double rho;
+};
+
+/// Appends the daughters of the accepted parents (dau: kDaughters per
+/// parent, in order), then removes the parents. Precondition: no copies.
+template <int Dim>
+void replace_parents(ParticleSet<Dim>& ps, const std::vector<std::uint32_t>& accepted,
+                     const std::vector<Daughter<Dim>>& dau, const Params& p, const Walls<Dim>& walls,
+                     const TaitEos& eos) {
+  constexpr int kDaughters = 1 << Dim;
   ps.reserve(ps.n_owned + kDaughters * accepted.size());
   for (std::size_t k = 0; k < accepted.size(); ++k) {
     const std::uint32_t n = accepted[k];
     for (unsigned d = 0; d < kDaughters; ++d) {
-      const Daughter& D = dau[kDaughters * k + d];
+      const Daughter<Dim>& D = dau[kDaughters * k + d];
       const std::size_t i = ps.append_copy(n);  // every field as the parent's, then:
       ps.id[i] = ids::daughter<Dim>(ps.id[n], d);
       ps.x[i] = D.x;
@@ -252,6 +247,42 @@ SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::ve
   for (const std::uint32_t n : accepted) remove[n] = 1;
   ps.n_owned = ps.size();
   ps.remove_owned(remove);
+}
+
+}  // namespace
+
+template <int Dim>
+SplitStats split(ParticleSet<Dim>& ps, const CellList<Dim>& cells, const std::vector<std::uint32_t>& parents,
+                 const Params& p, const Walls<Dim>& walls, const TaitEos& eos) {
+  using V = Vec<Dim>;
+  constexpr int kDaughters = 1 << Dim;  // the square's (2D) or the cube's (3D) corners
+  check_split_arguments(ps, cells, parents, p);
+  SplitStats stats;
+  if (parents.empty()) {
+    ps.drop_copies();
+    return stats;
+  }
+  // --- 1. everything from the pre-split configuration ----------------------
+  std::vector<Daughter<Dim>> dau;
+  std::vector<std::uint32_t> accepted;
+  dau.reserve(kDaughters * parents.size());
+  accepted.reserve(parents.size());
+  for (const std::uint32_t n : parents) {
+    const int lev = ps.level[n];
+    const std::array<V, kDaughters> off = daughter_offsets<Dim>(p, ps.id[n], lev);
+    std::array<V, kDaughters> xd;
+    for (int k = 0; k < kDaughters; ++k)
+      xd[static_cast<std::size_t>(k)] = ps.x[n] + off[static_cast<std::size_t>(k)];
+    if (too_close_to_wall<Dim>(xd, p, walls, lev)) {
+      ++stats.refused_wall;
+      continue;
+    }
+    for (const V& x : xd) dau.push_back({x, daughter_density<Dim>(ps, cells, x, p, ps.id[n])});
+    accepted.push_back(n);
+  }
+  // --- 2. modify: append daughters, remove parents, drop copies ------------
+  ps.drop_copies();
+  replace_parents<Dim>(ps, accepted, dau, p, walls, eos);
   stats.split = accepted.size();
   return stats;
 }
