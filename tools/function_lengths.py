@@ -150,7 +150,15 @@ def classify(header):
     if m and "(" not in h.split(":")[0].split("{")[0]:
         name = strip_template_args(m.group(2)).split(":")[0].strip().split()
         return "scope", (name[0] if name else "")
-    if "=" in re.sub(r"(operator\s*[^\s(]*|[<>!=]=|\[[^\]]*\])", "", h):
+    # An `=` outside parentheses (not a default argument, not `operator=`,
+    # `==`, `<=` ...) makes it an initialiser.
+    outside, depth = [], 0
+    for c in re.sub(r"(operator\s*[^\s(]*|[<>!=]=|\[[^\]]*\])", "", h):
+        depth += c == "("
+        depth -= c == ")"
+        if depth == 0:
+            outside.append(c)
+    if "=" in "".join(outside):
         return "other", ""
     if ")" not in h:
         return "other", ""

@@ -73,8 +73,11 @@ def load(path, field, plane="xz"):
         else:
             c = np.asarray(g[field][...], dtype=float)
         kind = np.asarray(g["kind"][...]) if "kind" in g else np.zeros(len(x), dtype=np.uint8)
-        time = float(f.attrs["time"]) if "time" in f.attrs else float("nan")
-        step = int(f.attrs["step"]) if "step" in f.attrs else None
+        # A snapshot's time and step, or a checkpoint's (simulated_time, steps).
+        t_key = next((k for k in ("time", "simulated_time") if k in f.attrs), None)
+        s_key = next((k for k in ("step", "steps") if k in f.attrs), None)
+        time = float(f.attrs[t_key]) if t_key else float("nan")
+        step = int(f.attrs[s_key]) if s_key else None
     if not (len(h) == len(c) == len(kind) == len(x)):
         fail(f"{p}: datasets of different lengths")
     x, h, c, kind = x[order][:, [a, b]], h[order], c[order], kind[order]
