@@ -333,3 +333,9 @@ add_test(NAME paper_report COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/pa
                                    --out ${CMAKE_CURRENT_BINARY_DIR}/paper_report --force --jobs 2
                                    --binary $<TARGET_FILE:splitsph>)
 set_tests_properties(paper_report PROPERTIES PROCESSORS 2 TIMEOUT 900 LABELS "system;slow")
+
+# Documentation: every relative link and image in README.md, ARCHITECTURE.md,
+# docs/**.md and data/**.md resolves (the file exists; an #anchor into a
+# Markdown file names one of its headings, by GitHub's anchor rules).
+add_test(NAME doc_links COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_links.py ${CMAKE_SOURCE_DIR})
+set_tests_properties(doc_links PROPERTIES LABELS quick)
