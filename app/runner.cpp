@@ -52,6 +52,7 @@ Runner<D>::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions
   eos_ = make_eos(cfg);
   walls_ = make_walls<Dim>(cfg);
   phys_ = make_physics_params<Dim>(cfg, walls_);
+  loop_.configure(phys_);
   for (int d = 0; d < Dim; ++d) g_[d] = cfg.gravity[static_cast<std::size_t>(d)];
   h_max_ = max_smoothing_length(cfg);
   range_ = CubicSpline<Dim>::support * h_max_;
@@ -77,7 +78,7 @@ Runner<D>::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions
   // is allocated.
   check_memory(comm, cfg);
   decomp_ = std::make_unique<mpi::BlockDecomposition<Dim>>(comm, geo);
-  ps_.set_optional(phys_.diffusion == Diffusion::Antuono, phys_.shift_A > 0, refine_.merge);
+  ps_.set_optional(phys_.diffusion.model == Diffusion::Antuono, phys_.shifting.A > 0, refine_.merge);
   set_threads(comm, opt.threads);
 }
 
@@ -172,12 +173,23 @@ void Runner<D>::evaluate() {
   StepLimits lim;
   {
     ScopedTimer t(times_.pairs);
-    lim = loop_.evaluate(ps_, cells_, eos_, phys_, g_, [&] {
-      // Antuono's gradient: owned -> halo copies, then the ghosts again
-      // (the same entries in the same order, now with mirrored gradients).
-      decomp_->refresh_halo(ps_, kGradient);
-      add_wall_ghosts(ps_, walls_, range_, eos_, g_, true);
-    });
+    loop_.prepare(ps_, cells_, eos_, g_);  // per-entry values, the support pass
+  }
+  if (loop_.needs_density_gradient()) {
+    // Antuono's diffusion: its gradient pass over the owned particles, then
+    // owned -> halo copies, then the ghosts again (the same entries in the
+    // same order, now with mirrored gradients).
+    {
+      ScopedTimer t(times_.pairs);
+      loop_.density_gradient(ps_);
+    }
+    ScopedTimer t(times_.halo);
+    decomp_->refresh_halo(ps_, kGradient);
+    add_wall_ghosts(ps_, walls_, range_, eos_, g_, true);
+  }
+  {
+    ScopedTimer t(times_.pairs);
+    lim = loop_.forces(ps_);  // the pair terms: a, drho, the shift
   }
   dt_next_ = decomp_->min(Integrator<Dim>::time_step(lim, cfg_.cfl));
 }
@@ -213,7 +225,7 @@ void Runner<D>::step() {
   if ((s.steps + 1) % kSortEvery == 0) sort_owned();
   timed(times_.integration, [&] {
     Integrator<Dim>::kick(ps_, dt, eos_);  // v^{n+1}, rho^{n+1}
-    if (phys_.shift_A > 0) shift_positions();
+    if (phys_.shifting.A > 0) shift_positions();
   });
   s.simulated_time += dt;
   s.dt = dt_next_;

@@ -33,27 +33,25 @@ Diffusion diffusion_model(const CaseConfig& c);
 template <int Dim>
 PhysicsParams make_physics_params(const CaseConfig& c, const Walls<Dim>& walls) {
   PhysicsParams p;
-  p.av_alpha = c.av_alpha;
-  p.av_beta = c.av_beta;
-  p.nu = c.nu;
-  p.diffusion = diffusion_model(c);
-  p.delta = c.diffusion.delta;
+  p.viscosity = {c.av_alpha, c.av_beta};
+  p.laminar.nu = c.nu;
+  p.diffusion = {diffusion_model(c), c.diffusion.delta};
   if (c.shifting.enabled) {
-    p.shift_A = c.shifting.coefficient;
-    p.shift_h_over_dx = c.h_over_dx;
-    p.shift_surface = c.shifting.free_surface == ShiftSurface::Tangential;
-    p.shift_interface = c.shifting.interface;
-    p.shift_correct_density = c.shifting.correct_density;
+    p.shifting.A = c.shifting.coefficient;
+    p.shifting.h_over_dx = c.h_over_dx;
+    p.shifting.surface = c.shifting.free_surface == ShiftSurface::Tangential;
+    p.shifting.interface = c.shifting.interface;
+    p.shifting.correct_density = c.shifting.correct_density;
   }
-  p.kernel_correction = c.kernel_correction;
-  p.kernel_correction_surface =
-      c.kernel_correction && c.kernel_correction_surface == CorrectionSurface::Tangential;
+  p.correction = {c.kernel_correction,
+                  c.kernel_correction && c.kernel_correction_surface == CorrectionSurface::Tangential};
   if (c.repulsion.enabled) {
     for (int d = 0; d < Dim; ++d)
       for (int s = 0; s < 2; ++s)
-        if (walls.is_wall(d, s)) p.planes.push_back(WallPlane{d, walls.plane(d, s), s == 0 ? 1.0 : -1.0});
-    p.repulsion_r0 = c.repulsion.distance / c.h_over_dx;
-    p.repulsion_D = c.repulsion.strength;
+        if (walls.is_wall(d, s))
+          p.repulsion.planes.push_back(WallPlane{d, walls.plane(d, s), s == 0 ? 1.0 : -1.0});
+    p.repulsion.r0 = c.repulsion.distance / c.h_over_dx;
+    p.repulsion.D = c.repulsion.strength;
   }
   return p;
 }

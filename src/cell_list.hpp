@@ -114,7 +114,7 @@ class CellList {
   double cell_size() const { return size_; }
 
   /// An upper bound of h_j over every entry j closer than 2 h_max to x.
-  double h_bound(const V& x) const {
+  [[gnu::always_inline]] double h_bound(const V& x) const {
     if (hbound_.size() == 1) return hbound_[0];  // one h everywhere, or far-flung entries
     std::uint64_t q = 0;
     for (int d = 0; d < Dim; ++d) {
@@ -172,7 +172,7 @@ class CellList {
   /// The ranges of order() holding every entry closer than st.R to any
   /// point of cell c, rows in ascending order, into out (capacity >=
   /// st.row.size()). Returns their number.
-  int ranges_of(const IVec<Dim>& c, const Stencil& st, Range* out) const {
+  [[gnu::always_inline]] int ranges_of(const IVec<Dim>& c, const Stencil& st, Range* out) const {
     int n = 0;
     const std::size_t rows = st.row.size();
     for (std::size_t r = 0; r < rows; ++r) {

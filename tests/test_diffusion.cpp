@@ -18,6 +18,7 @@
 #include "src/boundary.hpp"
 #include "src/cell_list.hpp"
 #include "src/physics.hpp"
+#include "tests/pair_eval.hpp"
 #include "tests/test_eos.hpp"
 
 namespace {
@@ -76,13 +77,12 @@ std::vector<double> diffusion(PS ps, sph::Diffusion model, const sph::Walls<2>* 
   sph::CellList<2> cells;
   cells.build(ps.x, ps.id, ps.h, ps.size(), V(-0.5, -0.5), 0.5 * range);
   sph::PhysicsParams phys;
-  phys.av_alpha = 0;
-  sph::PairLoop<2> loop;
-  loop.evaluate(ps, cells, e, phys, g);
+  sph::PairLoop<2> loop(phys);
+  sph::testing::evaluate(loop, ps, cells, e, g);
   const std::vector<double> base(ps.drho.begin(), ps.drho.begin() + static_cast<long>(ps.n_owned));
-  phys.diffusion = model;
-  phys.delta = 0.1;
-  loop.evaluate(ps, cells, e, phys, g, [&] {
+  phys.diffusion = {model, 0.1};
+  loop.configure(phys);
+  sph::testing::evaluate(loop, ps, cells, e, g, [&] {
     // No halo here: only the ghosts need the owned particles' gradients.
     if (walls) {
       ps.resize(ps.n_local());
@@ -164,13 +164,11 @@ TEST(WallRepulsion, ZeroOnTheLatticeAndRepelsCloser) {
     sph::CellList<2> cells;
     cells.build(s.x, s.id, s.h, s.size(), V(-0.5, -0.5), 0.5 * range);
     sph::PhysicsParams phys;
-    if (repel) {
-      phys.planes = {{0, 0.0, 1.0}, {0, 20 * kDx, -1.0}, {1, 0.0, 1.0}};
-      phys.repulsion_r0 = 0.25 / kHOverDx;
-      phys.repulsion_D = 2 * 9.81 * 0.4;
-    }
-    sph::PairLoop<2> loop;
-    loop.evaluate(s, cells, e, phys, g);
+    phys.viscosity.alpha = 0.1;
+    if (repel)
+      phys.repulsion = {{{0, 0.0, 1.0}, {0, 20 * kDx, -1.0}, {1, 0.0, 1.0}}, 0.25 / kHOverDx, 2 * 9.81 * 0.4};
+    sph::PairLoop<2> loop(phys);
+    sph::testing::evaluate(loop, s, cells, e, g);
     return std::vector<V>(s.a.begin(), s.a.begin() + static_cast<long>(s.n_owned));
   };
   const auto a0 = accel(ps, false), a1 = accel(ps, true);
@@ -201,10 +199,11 @@ TEST(ParticleShifting, LatticeAndPerturbation) {
     sph::CellList<2> cells;
     cells.build(s.x, s.id, s.h, s.size(), V(-0.5, -0.5), 0.5 * range);
     sph::PhysicsParams phys;
-    phys.shift_A = 0.02;
-    phys.shift_h_over_dx = kHOverDx;
-    sph::PairLoop<2> loop;
-    loop.evaluate(s, cells, e, phys, g);
+    phys.viscosity.alpha = 0.1;
+    phys.shifting.A = 0.02;
+    phys.shifting.h_over_dx = kHOverDx;
+    sph::PairLoop<2> loop(phys);
+    sph::testing::evaluate(loop, s, cells, e, g);
     return std::vector<V>(s.shift.begin(), s.shift.begin() + static_cast<long>(s.n_owned));
   };
   const auto s0 = shifts(ps);
@@ -236,15 +235,16 @@ std::vector<V> shifts_of(PS s, const sph::PhysicsParams& phys) {
   const double range = 2 * kHOverDx * kDx;
   sph::CellList<2> cells;
   cells.build(s.x, s.id, s.h, s.size(), V(-0.5, -0.5), 0.5 * range);
-  sph::PairLoop<2> loop;
-  loop.evaluate(s, cells, eos(), phys, V(0, 0));
+  sph::PairLoop<2> loop(phys);
+  sph::testing::evaluate(loop, s, cells, eos(), V(0, 0));
   return std::vector<V>(s.shift.begin(), s.shift.begin() + static_cast<long>(s.n_owned));
 }
 
 sph::PhysicsParams shifting_params() {
   sph::PhysicsParams phys;
-  phys.shift_A = 0.02;
-  phys.shift_h_over_dx = kHOverDx;
+  phys.viscosity.alpha = 0.1;
+  phys.shifting.A = 0.02;
+  phys.shifting.h_over_dx = kHOverDx;
   return phys;
 }
 
@@ -262,7 +262,7 @@ TEST(ParticleShifting, FreeSurfaceTangential) {
   ps.x[k][0] += 0.2 * kDx;
   sph::PhysicsParams phys = shifting_params();
   EXPECT_EQ(shifts_of(ps, phys)[k].norm(), 0.0);
-  phys.shift_surface = true;
+  phys.shifting.surface = true;
   const V dr = shifts_of(ps, phys)[k];
   EXPECT_LT(dr[0], -1e-6 * kDx);
   V gradC = V::Zero();
@@ -285,7 +285,7 @@ TEST(ParticleShifting, InterfaceFactor) {
   const PS ps = lattice(true, 0.0, false, V(0, 0), 1);
   sph::PhysicsParams phys = shifting_params();
   const auto full = shifts_of(ps, phys);
-  phys.shift_interface = 0.5;
+  phys.shifting.interface = 0.5;
   const auto half = shifts_of(ps, phys);
   std::size_t at_interface = 0, shifted_elsewhere = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {

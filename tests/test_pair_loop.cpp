@@ -25,6 +25,7 @@
 #include "src/boundary.hpp"
 #include "src/cell_list.hpp"
 #include "src/physics.hpp"
+#include "tests/pair_eval.hpp"
 #include "tests/test_eos.hpp"
 
 namespace {
@@ -135,7 +136,7 @@ struct Ref {
 Ref reference(const PS& ps, const sph::TaitEos& e, const sph::PhysicsParams& P, const V& g) {
   const std::size_t n = ps.size();
   const std::vector<V> grad =
-      P.diffusion == sph::Diffusion::Antuono ? ref_gradient(ps, e, g) : std::vector<V>();
+      P.diffusion.model == sph::Diffusion::Antuono ? ref_gradient(ps, e, g) : std::vector<V>();
   Ref R;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     V a = g, aa = g.cwiseAbs();
@@ -154,12 +155,13 @@ Ref reference(const PS& ps, const sph::TaitEos& e, const sph::PhysicsParams& P, 
       dr += tc;
       dra += std::abs(tc);
       // density diffusion: delta c0 h_ij psi_ij . grad_i W_ij V_j
-      if (P.diffusion != sph::Diffusion::None) {
+      if (P.diffusion.model != sph::Diffusion::None) {
         double drj = rhoj - rhoi;
-        if (P.diffusion == sph::Diffusion::Fourtakas) drj -= 0.5 * (rhoi + rhoj) * g.dot(-xij) / (ci * cj);
+        if (P.diffusion.model == sph::Diffusion::Fourtakas)
+          drj -= 0.5 * (rhoi + rhoj) * g.dot(-xij) / (ci * cj);
         V psi = 2.0 * drj * (-xij) / (r * r);
-        if (P.diffusion == sph::Diffusion::Antuono) psi -= grad[i] + grad[j];
-        const double td = P.delta * e.c0 * hij * psi.dot(gradW) * mj / rhoj;
+        if (P.diffusion.model == sph::Diffusion::Antuono) psi -= grad[i] + grad[j];
+        const double td = P.diffusion.delta * e.c0 * hij * psi.dot(gradW) * mj / rhoj;
         dr += td;
         dra += std::abs(td);
       }
@@ -170,12 +172,12 @@ Ref reference(const PS& ps, const sph::TaitEos& e, const sph::PhysicsParams& P, 
       const double vx = vv.dot(xij);
       if (vx < 0) {
         const double mu = hij * vx / (r * r + 0.01 * hij * hij);
-        Pi = (-P.av_alpha * 0.5 * (ci + cj) * mu + P.av_beta * mu * mu) / (0.5 * (rhoi + rhoj));
+        Pi = (-P.viscosity.alpha * 0.5 * (ci + cj) * mu + P.viscosity.beta * mu * mu) / (0.5 * (rhoi + rhoj));
       }
       const V tp = -mj * (ps.p[i] / (rhoi * rhoi) + ps.p[j] / (rhoj * rhoj) + Pi) * gradW;
       // laminar: m_j (mu_i + mu_j) x_ij.grad_i W / (rho_i rho_j (r^2 + 0.01 h^2)) v_ij, mu = rho nu
-      const V tl =
-          mj * (P.nu * rhoi + P.nu * rhoj) * xij.dot(gradW) / (rhoi * rhoj * (r * r + 0.01 * hij * hij)) * vv;
+      const V tl = mj * (P.laminar.nu * rhoi + P.laminar.nu * rhoj) * xij.dot(gradW) /
+                   (rhoi * rhoj * (r * r + 0.01 * hij * hij)) * vv;
       a += tp + tl;
       aa += tp.cwiseAbs() + tl.cwiseAbs();
     }
@@ -198,15 +200,13 @@ void check(sph::Diffusion model) {
   sph::CellList<2> cells;
   cells.build(ps.x, ps.id, ps.h, ps.size(), V(-0.5, -0.5), 0.5 * range);
   sph::PhysicsParams phys;
-  phys.av_alpha = 0.1;
-  phys.av_beta = 0.2;
-  phys.nu = 1e-3;
-  phys.diffusion = model;
-  phys.delta = 0.1;
+  phys.viscosity = {0.1, 0.2};
+  phys.laminar.nu = 1e-3;
+  phys.diffusion = {model, 0.1};
   std::vector<V> halo_grad;
   if (model == sph::Diffusion::Antuono) halo_grad = ref_gradient(ps, e, g);
-  sph::PairLoop<2> loop;
-  loop.evaluate(ps, cells, e, phys, g, [&] {
+  sph::PairLoop<2> loop(phys);
+  sph::testing::evaluate(loop, ps, cells, e, g, [&] {
     // What the halo refresh and the ghosts' mirroring do on a run: the halo
     // copies get their gradient from "their rank" (here the reference, over
     // the same entries), then the ghosts again, in the same order.
@@ -314,10 +314,9 @@ TEST(PairLoop, MatchesBruteForce3DMixedLevels) {
   cells.build(ps.x, ps.id, ps.h, ps.size(), V3(-0.5, -0.5, -0.5),
               sph::CellList<3>::default_cell_size(kH0 * 0.49, kH0));
   sph::PhysicsParams phys;
-  phys.av_alpha = 0.1;
-  phys.av_beta = 0.2;
-  sph::PairLoop<3> loop;
-  loop.evaluate(ps, cells, e, phys, g);
+  phys.viscosity = {0.1, 0.2};
+  sph::PairLoop<3> loop(phys);
+  sph::testing::evaluate(loop, ps, cells, e, g);
   std::size_t mixed = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     V3 a = g, a_abs = V3::Zero();
@@ -339,7 +338,8 @@ TEST(PairLoop, MatchesBruteForce3DMixedLevels) {
       const double vx = vv.dot(xij);
       if (vx < 0) {
         const double mu = hij * vx / (r * r + 0.01 * hij * hij);
-        Pi = (-phys.av_alpha * 0.5 * (ci + e.sound_speed(ps.rho[j])) * mu + phys.av_beta * mu * mu) /
+        Pi = (-phys.viscosity.alpha * 0.5 * (ci + e.sound_speed(ps.rho[j])) * mu +
+              phys.viscosity.beta * mu * mu) /
              (0.5 * (ps.rho[i] + ps.rho[j]));
       }
       const V3 t = -mj * (pri + ps.p[j] / (ps.rho[j] * ps.rho[j]) + Pi) * gradW;
@@ -430,10 +430,10 @@ LinearPressure linear_pressure(bool correction) {
   sph::CellList<2> cells;
   PS ps = linear_pressure_scene(77, cells);
   sph::PhysicsParams phys;
-  phys.av_alpha = 0.1;  // zero at rest: v = 0
-  phys.kernel_correction = correction;
-  sph::PairLoop<2> loop;
-  loop.evaluate(ps, cells, e, phys, V::Zero());
+  phys.viscosity.alpha = 0.1;  // zero at rest: v = 0
+  phys.correction.enabled = correction;
+  sph::PairLoop<2> loop(phys);
+  sph::testing::evaluate(loop, ps, cells, e, V::Zero());
   LinearPressure out;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     const V exact = -G / ps.rho[i];
@@ -488,9 +488,10 @@ TEST(PairLoop, KernelCorrectionSurfaceFormExactAlongTheSurface) {
     sph::CellList<2> cells;
     ps = linear_pressure_scene(79, cells, true);
     sph::PhysicsParams phys;
-    phys.kernel_correction = true;
-    phys.kernel_correction_surface = surface;
-    loop.evaluate(ps, cells, e, phys, V::Zero());
+    phys.viscosity.alpha = 0.1;
+    phys.correction = {true, surface};
+    loop.configure(phys);
+    sph::testing::evaluate(loop, ps, cells, e, V::Zero());
   };
   PS on, off;
   sph::PairLoop<2> loop_on, loop_off;
@@ -541,12 +542,13 @@ TEST(PairLoop, ShiftDensityCorrectionFollowsTheCorrectedGradient) {
   sph::CellList<2> cells;
   PS ps = linear_pressure_scene(78, cells);
   sph::PhysicsParams phys;
-  phys.kernel_correction = true;
-  phys.shift_A = 0.02;
-  phys.shift_h_over_dx = 1.3;
-  phys.shift_correct_density = true;
-  sph::PairLoop<2> loop;
-  loop.evaluate(ps, cells, e, phys, V(0, 0));
+  phys.viscosity.alpha = 0.1;
+  phys.correction.enabled = true;
+  phys.shifting.A = 0.02;
+  phys.shifting.h_over_dx = 1.3;
+  phys.shifting.correct_density = true;
+  sph::PairLoop<2> loop(phys);
+  sph::testing::evaluate(loop, ps, cells, e, V(0, 0));
   std::size_t moved = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     const double c = e.sound_speed(ps.rho[i]);

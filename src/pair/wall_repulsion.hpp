@@ -1,0 +1,67 @@
+// Wall repulsion (Monaghan 1994's Lennard-Jones form with the soft exponents
+// 4, 2; docs/method.md, "Boundaries"): along the inward normal of each wall
+// plane,
+//   dv_i/dt += D ((r0/y)^4 - (r0/y)^2) / y   for 0 < y < r0 = distance * d_i,
+// d_i the particle's spacing: zero on any lattice whose first layer sits at
+// d/2, an unbounded barrier as y -> 0. Per particle, after its neighbours; a
+// case without wall planes or with D = 0 skips it per particle.
+#pragma once
+
+#include <array>
+#include <stdexcept>
+#include <vector>
+
+#include "src/pair/context.hpp"
+
+namespace sph {
+
+/// One wall plane for the repulsion: x[axis] = position, fluid on the side of
+/// `inward` (+1: x[axis] > position).
+struct WallPlane {
+  int axis = 0;
+  double position = 0;
+  double inward = 1;
+};
+
+/// wall_repulsion.*: the planes that repel (empty: none), r0 / h_i
+/// (distance / (h/dx)) and D [m^2/s^2].
+struct WallRepulsionParams {
+  std::vector<WallPlane> planes;
+  double r0 = 0.0;
+  double D = 0.0;
+};
+
+namespace pair {
+
+template <int Dim>
+struct WallRepulsion : Term<Dim> {
+  using typename Term<Dim>::Sum;
+  explicit WallRepulsion(const WallRepulsionParams& p) : r0_(p.r0), D_(p.D) {
+    if (p.planes.size() > planes_.size())
+      throw std::invalid_argument("WallRepulsion: more than 2 planes per axis");
+    for (const WallPlane& w : p.planes) planes_[n_++] = w;
+    on_ = n_ > 0 && D_ > 0;
+  }
+
+  void finish(const Self<Dim>& i, const Entries<Dim>&, Sums<Dim>& s, Sum&, ParticleSet<Dim>&) const {
+    if (!on_) return;
+    const double r0 = r0_ * i.h;
+    for (std::size_t k = 0; k < n_; ++k) {
+      const WallPlane& w = planes_[k];
+      const double y = w.inward * (i.x[w.axis] - w.position);
+      if (y >= r0 || y <= 0) continue;
+      const double q2 = (r0 / y) * (r0 / y);
+      s.acc[w.axis] += w.inward * D_ * (q2 * q2 - q2) / y;
+    }
+  }
+
+ private:
+  // A copy per thread of the loop: no heap storage.
+  std::array<WallPlane, 2 * Dim> planes_{};
+  std::size_t n_ = 0;
+  double r0_, D_;
+  bool on_ = false;
+};
+
+}  // namespace pair
+}  // namespace sph
