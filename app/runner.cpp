@@ -170,27 +170,19 @@ void Runner<D>::update_cell_size() {
 template <int D>
 void Runner<D>::evaluate() {
   gather_neighbours(range_, kEval, &times_.halo, &times_.neighbour);
-  StepLimits lim;
-  {
-    ScopedTimer t(times_.pairs);
-    loop_.prepare(ps_, cells_, eos_, g_);  // per-entry values, the support pass
-  }
+  timed(times_.pairs, [&] { loop_.prepare(ps_, cells_, eos_, g_); });  // per-entry values, the support pass
   if (loop_.needs_density_gradient()) {
     // Antuono's diffusion: its gradient pass over the owned particles, then
     // owned -> halo copies, then the ghosts again (the same entries in the
     // same order, now with mirrored gradients).
-    {
-      ScopedTimer t(times_.pairs);
-      loop_.density_gradient(ps_);
-    }
-    ScopedTimer t(times_.halo);
-    decomp_->refresh_halo(ps_, kGradient);
-    add_wall_ghosts(ps_, walls_, range_, eos_, g_, true);
+    timed(times_.pairs, [&] { loop_.density_gradient(ps_); });
+    timed(times_.halo, [&] {
+      decomp_->refresh_halo(ps_, kGradient);
+      add_wall_ghosts(ps_, walls_, range_, eos_, g_, true);
+    });
   }
-  {
-    ScopedTimer t(times_.pairs);
-    lim = loop_.forces(ps_);  // the pair terms: a, drho, the shift
-  }
+  StepLimits lim;
+  timed(times_.pairs, [&] { lim = loop_.forces(ps_); });  // the pair terms: a, drho, the shift
   dt_next_ = decomp_->min(Integrator<Dim>::time_step(lim, cfg_.cfl));
 }
 

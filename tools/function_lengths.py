@@ -32,14 +32,9 @@ from pathlib import Path
 
 # The only functions allowed over the limit, each with the reason. Keep this
 # list short: shorten a function rather than add it here.
-ALLOWED = {
-    # The pair loop, being recomposed from per-term policies (one small unit
-    # per pair term) in the same round of work.
-    ("src/physics.hpp", "PairLoop::run"),
-    # The case parser, being replaced by one declarative config schema in the
-    # same round of work.
-    ("src/config.cpp", "parse_root"),
-}
+# Functions allowed over the limit, each with its reason (none at present:
+# a stale entry is an error too, so the list cannot outlive its reason).
+ALLOWED = set()
 FOLDERS = ("src", "mpi", "io", "app")
 SUFFIXES = (".hpp", ".cpp", ".h", ".cc")
 
@@ -254,7 +249,7 @@ def main():
     for rel, name in sorted(stale):
         print(f"function_lengths: note: {rel} {name} is allowed but not over the limit; remove it from ALLOWED")
     print(f"function_lengths: {len(rows)} functions, {len(over)} over {args.max} lines, {len(bad)} not allowed")
-    return 1 if bad else 0
+    return 1 if bad or stale else 0
 
 
 if __name__ == "__main__":
