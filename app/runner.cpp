@@ -78,7 +78,7 @@ Runner<D>::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions
   // is allocated.
   check_memory(comm, cfg);
   decomp_ = std::make_unique<mpi::BlockDecomposition<Dim>>(comm, geo);
-  ps_.set_optional(phys_.diffusion.model == Diffusion::Antuono, phys_.shifting.A > 0, refine_.merge);
+  ps_.set_optional(phys_.diffusion.model == Diffusion::Antuono, phys_.shifting.enabled, refine_.merge);
   set_threads(comm, opt.threads);
 }
 
@@ -217,7 +217,7 @@ void Runner<D>::step() {
   if ((s.steps + 1) % kSortEvery == 0) sort_owned();
   timed(times_.integration, [&] {
     Integrator<Dim>::kick(ps_, dt, eos_);  // v^{n+1}, rho^{n+1}
-    if (phys_.shifting.A > 0) shift_positions();
+    if (phys_.shifting.enabled) shift_positions();
   });
   s.simulated_time += dt;
   s.dt = dt_next_;

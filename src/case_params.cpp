@@ -3,24 +3,6 @@
 
 #include <algorithm>
 
-namespace sph {
-
-Diffusion diffusion_model(const CaseConfig& c) {
-  switch (c.diffusion.model) {
-    case DiffusionModel::None:
-      return Diffusion::None;
-    case DiffusionModel::Molteni:
-      return Diffusion::Molteni;
-    case DiffusionModel::Fourtakas:
-      return Diffusion::Fourtakas;
-    case DiffusionModel::Antuono:
-      return Diffusion::Antuono;
-  }
-  return Diffusion::None;
-}
-
-}  // namespace sph
-
 namespace sph::refine {
 
 Params make_params(const CaseConfig& c) {

@@ -25,34 +25,16 @@ Walls<Dim> make_walls(const CaseConfig& c) {
   return w;
 }
 
-/// density_diffusion.model as the pair loop's enum.
-Diffusion diffusion_model(const CaseConfig& c);
-
-/// The pair loop's parameters: viscosities, density diffusion, particle
-/// shifting, and a repelling plane for every wall side of `walls`.
+/// The pair loop's parameters: the case's (CaseConfig::physics), h/dx, and a
+/// repelling plane for every wall side of `walls`.
 template <int Dim>
 PhysicsParams make_physics_params(const CaseConfig& c, const Walls<Dim>& walls) {
-  PhysicsParams p;
-  p.viscosity = {c.av_alpha, c.av_beta};
-  p.laminar.nu = c.nu;
-  p.diffusion = {diffusion_model(c), c.diffusion.delta};
-  if (c.shifting.enabled) {
-    p.shifting.A = c.shifting.coefficient;
-    p.shifting.h_over_dx = c.h_over_dx;
-    p.shifting.surface = c.shifting.free_surface == ShiftSurface::Tangential;
-    p.shifting.interface = c.shifting.interface;
-    p.shifting.correct_density = c.shifting.correct_density;
-  }
-  p.correction = {c.kernel_correction,
-                  c.kernel_correction && c.kernel_correction_surface == CorrectionSurface::Tangential};
-  if (c.repulsion.enabled) {
-    for (int d = 0; d < Dim; ++d)
-      for (int s = 0; s < 2; ++s)
-        if (walls.is_wall(d, s))
-          p.repulsion.planes.push_back(WallPlane{d, walls.plane(d, s), s == 0 ? 1.0 : -1.0});
-    p.repulsion.r0 = c.repulsion.distance / c.h_over_dx;
-    p.repulsion.D = c.repulsion.strength;
-  }
+  PhysicsParams p = c.physics;
+  p.h_over_dx = c.h_over_dx;
+  for (int d = 0; d < Dim; ++d)
+    for (int s = 0; s < 2; ++s)
+      if (walls.is_wall(d, s))
+        p.repulsion.planes.push_back(WallPlane{d, walls.plane(d, s), s == 0 ? 1.0 : -1.0});
   return p;
 }
 

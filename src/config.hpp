@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "src/boundary_type.hpp"
+#include "src/pair/params.hpp"
 
 namespace sph {
 
@@ -28,16 +29,14 @@ class ConfigError : public std::runtime_error {
 };
 
 /// The case's choices (their words: src/config/case_schema.cpp). Mapped to
-/// the physics' own types in src/case_params.hpp.
-enum class RefinementMode { None, Dynamic };                      ///< refinement.mode
-enum class RefinementCriterion { Velocity, Zone };                ///< refinement.criterion
-enum class SplitPattern { Aligned, RandomRotation };              ///< refinement.pattern
-enum class DaughterDensity { Shepard, Linear };                   ///< refinement.density
-enum class DiffusionModel { None, Molteni, Fourtakas, Antuono };  ///< density_diffusion.model
-enum class NegativePressure { Allow, Clamp };                     ///< fluid.negative_pressure
-enum class InitialPressure { Hydrostatic, Zero };                 ///< fluid.initial_pressure
-enum class ShiftSurface { None, Tangential };                     ///< particle_shifting.free_surface
-enum class CorrectionSurface { Symmetric, Tangential };           ///< kernel_correction.surface
+/// the physics' own types in src/case_params.hpp; the pair terms' choices
+/// are their own enums (src/pair/).
+enum class RefinementMode { None, Dynamic };          ///< refinement.mode
+enum class RefinementCriterion { Velocity, Zone };    ///< refinement.criterion
+enum class SplitPattern { Aligned, RandomRotation };  ///< refinement.pattern
+enum class DaughterDensity { Shepard, Linear };       ///< refinement.density
+enum class NegativePressure { Allow, Clamp };         ///< fluid.negative_pressure
+enum class InitialPressure { Hydrostatic, Zero };     ///< fluid.initial_pressure
 
 /// A fluid block (blocks.N).
 struct BlockSpec {
@@ -87,38 +86,10 @@ struct CaseConfig {
   double dx{};
   double h_over_dx{};
 
-  double av_alpha{}, av_beta{};  ///< Monaghan artificial viscosity
-  double nu{};                   ///< laminar kinematic viscosity [m^2/s], 0 = off
-
-  /// Density diffusion (delta-SPH) in the continuity equation.
-  struct DensityDiffusion {
-    DiffusionModel model{};
-    double delta{};
-  } diffusion;
-
-  /// Wall repulsion (Monaghan 1994 Lennard-Jones form) of every wall plane on
-  /// the fluid particles closer than distance * (their own spacing).
-  struct WallRepulsion {
-    bool enabled{};
-    double distance{};  ///< r0 as a fraction of the particle's spacing h/(h/dx)
-    double strength{};  ///< D [m^2/s^2]
-  } repulsion;
-
-  /// Particle shifting (Sun et al. 2017, delta+-SPH).
-  struct Shifting {
-    bool enabled{};
-    double coefficient{};  ///< A of dr = -A (2h)^2 grad C
-    ShiftSurface free_surface{};
-    double interface {};     ///< factor of dr next to a neighbour of another h
-    bool correct_density{};  ///< with kernel_correction: rho += dr . grad rho
-  } shifting;
-
-  /// Kernel-gradient correction of the pressure term (Bonet & Lok 1999) for
-  /// the particles with a full support.
-  bool kernel_correction{};
-  /// With it, near the free surface: the symmetric form, or the normal part
-  /// of the pressure term symmetric and the tangential part corrected.
-  CorrectionSurface kernel_correction_surface{};
+  /// The pair terms' parameters as the case gives them (viscosity,
+  /// density_diffusion, wall_repulsion, particle_shifting, kernel_correction);
+  /// src/case_params.hpp adds the wall planes and h/dx.
+  PhysicsParams physics;
 
   double t_end{};
   double cfl{};

@@ -44,6 +44,7 @@
 #include "src/pair/continuity.hpp"
 #include "src/pair/density_diffusion.hpp"
 #include "src/pair/laminar_viscosity.hpp"
+#include "src/pair/params.hpp"
 #include "src/pair/pressure.hpp"
 #include "src/pair/shifting.hpp"
 #include "src/pair/support.hpp"
@@ -51,17 +52,6 @@
 #include "src/particles.hpp"
 
 namespace sph {
-
-/// The parameters of every pair term, one member per term's own struct (see
-/// its file in src/pair/); defaults: the term off.
-struct PhysicsParams {
-  ArtificialViscosityParams viscosity;
-  LaminarViscosityParams laminar;
-  DensityDiffusionParams diffusion;
-  KernelCorrectionParams correction;
-  ShiftingParams shifting;
-  WallRepulsionParams repulsion;
-};
 
 namespace pair {
 
@@ -151,11 +141,12 @@ class PairLoop {
       if constexpr (kOrderedX) xo_[i] = ps.x[ord[i]];
     }
     cells_ = &cells;
-    const bool normals = phys_.shifting.A > 0 && phys_.shifting.surface;
+    const bool normals = phys_.shifting.enabled && phys_.shifting.free_surface == ShiftSurface::Tangential;
     if (phys_.correction.enabled || normals)
-      support_.run(ps, cells, phys_.correction.enabled, phys_.correction.surface, normals);
+      support_.run(ps, cells, phys_.correction.enabled,
+                   phys_.correction.surface == CorrectionSurface::Tangential, normals);
     entries_ = entries(ps);
-    const pair::Context<Dim> ctx{&eos, g, &support_};
+    const pair::Context<Dim> ctx{&eos, g, &support_, phys_.h_over_dx};
     std::apply(
         [&](auto&... slot) { (std::visit([&](auto& t) { t.prepare(ps, entries_, ctx); }, slot), ...); },
         terms_);

@@ -109,16 +109,16 @@ TEST(Config, ShiftDensityCorrectionNeedsTheKernelCorrection) {
                       {"particle_shifting.enabled=true", "particle_shifting.correct_density=true",
                        "kernel_correction.enabled=true", "particle_shifting.free_surface=tangential",
                        "particle_shifting.interface=0.5", "refinement.density=linear"});
-  EXPECT_TRUE(c.kernel_correction);
-  EXPECT_TRUE(c.shifting.correct_density);
-  EXPECT_EQ(c.shifting.free_surface, sph::ShiftSurface::Tangential);
-  EXPECT_EQ(c.shifting.interface, 0.5);
+  EXPECT_TRUE(c.physics.correction.enabled);
+  EXPECT_TRUE(c.physics.shifting.correct_density);
+  EXPECT_EQ(c.physics.shifting.free_surface, sph::ShiftSurface::Tangential);
+  EXPECT_EQ(c.physics.shifting.interface, 0.5);
   EXPECT_EQ(c.refinement.density, sph::DaughterDensity::Linear);
   expect_error(kGood, {"particle_shifting.interface"}, {"particle_shifting.interface=0"});
-  EXPECT_EQ(c.kernel_correction_surface, sph::CorrectionSurface::Symmetric);
+  EXPECT_EQ(c.physics.correction.surface, sph::CorrectionSurface::Symmetric);
   const auto t = sph::parse_case(kGood, "case.yaml",
                                  {"kernel_correction.enabled=true", "kernel_correction.surface=tangential"});
-  EXPECT_EQ(t.kernel_correction_surface, sph::CorrectionSurface::Tangential);
+  EXPECT_EQ(t.physics.correction.surface, sph::CorrectionSurface::Tangential);
   expect_error(kGood, {"kernel_correction.surface", "symmetric", "tangential"},
                {"kernel_correction.surface=normal"});
 }
@@ -279,11 +279,11 @@ TEST(Config, ChoiceWordsParseOnceIntoEnums) {
   EXPECT_EQ(c.refinement.criterion, sph::RefinementCriterion::Velocity);
   EXPECT_EQ(c.refinement.pattern, sph::SplitPattern::RandomRotation);
   EXPECT_EQ(c.refinement.density, sph::DaughterDensity::Linear);
-  EXPECT_EQ(c.diffusion.model, sph::DiffusionModel::Antuono);
+  EXPECT_EQ(c.physics.diffusion.model, sph::Diffusion::Antuono);
   EXPECT_EQ(c.negative_pressure, sph::NegativePressure::Clamp);
   EXPECT_EQ(c.initial_pressure, sph::InitialPressure::Zero);
-  EXPECT_EQ(c.shifting.free_surface, sph::ShiftSurface::Tangential);
-  EXPECT_EQ(c.kernel_correction_surface, sph::CorrectionSurface::Tangential);
+  EXPECT_EQ(c.physics.shifting.free_surface, sph::ShiftSurface::Tangential);
+  EXPECT_EQ(c.physics.correction.surface, sph::CorrectionSurface::Tangential);
   EXPECT_EQ(c.boundary[1][0], sph::BoundaryType::FreeSlip);
   EXPECT_EQ(c.resolved["refinement"]["pattern"].as<std::string>(), "random_rotation");
   expect_error(kGood, {"--set refinement.mode", "'static' is not one of: none | dynamic"},
@@ -332,8 +332,8 @@ TEST(Config, DerivedDefaults) {
   const double vref = std::sqrt(2 * 9.81 * 1.0);  // the block's top is 1 m above the floor
   EXPECT_DOUBLE_EQ(c.reference_speed, vref);
   EXPECT_DOUBLE_EQ(c.c0, vref / 0.05);
-  EXPECT_DOUBLE_EQ(c.repulsion.strength, vref * vref);
-  EXPECT_DOUBLE_EQ(c.shifting.coefficient, 0.4 * 0.05);
+  EXPECT_DOUBLE_EQ(c.physics.repulsion.strength, vref * vref);
+  EXPECT_DOUBLE_EQ(c.physics.shifting.coefficient, 0.4 * 0.05);
   EXPECT_DOUBLE_EQ(c.refinement.merge.velocity_threshold, 1.5);
   EXPECT_DOUBLE_EQ(c.density_min, 450);
   EXPECT_DOUBLE_EQ(c.density_max, 1800);
@@ -344,7 +344,7 @@ TEST(Config, DerivedDefaults) {
   // Given, a derived key wins, and what derives from it follows.
   const auto g = sph::parse_case(kGood, "case.yaml", {"fluid.reference_speed=5", "fluid.sound_speed=40"});
   EXPECT_DOUBLE_EQ(g.c0, 40);
-  EXPECT_DOUBLE_EQ(g.repulsion.strength, 25);
+  EXPECT_DOUBLE_EQ(g.physics.repulsion.strength, 25);
   // A block's layout: rings in 2D; its dx follows resolution.dx in the file's
   // units, scaled once (the resolved parameters keep the file's values).
   const auto d = sph::parse_case(kGood, "case.yaml",

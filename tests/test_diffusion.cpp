@@ -165,8 +165,9 @@ TEST(WallRepulsion, ZeroOnTheLatticeAndRepelsCloser) {
     cells.build(s.x, s.id, s.h, s.size(), V(-0.5, -0.5), 0.5 * range);
     sph::PhysicsParams phys;
     phys.viscosity.alpha = 0.1;
+    phys.h_over_dx = kHOverDx;
     if (repel)
-      phys.repulsion = {{{0, 0.0, 1.0}, {0, 20 * kDx, -1.0}, {1, 0.0, 1.0}}, 0.25 / kHOverDx, 2 * 9.81 * 0.4};
+      phys.repulsion = {true, 0.25, 2 * 9.81 * 0.4, {{0, 0.0, 1.0}, {0, 20 * kDx, -1.0}, {1, 0.0, 1.0}}};
     sph::PairLoop<2> loop(phys);
     sph::testing::evaluate(loop, s, cells, e, g);
     return std::vector<V>(s.a.begin(), s.a.begin() + static_cast<long>(s.n_owned));
@@ -200,8 +201,8 @@ TEST(ParticleShifting, LatticeAndPerturbation) {
     cells.build(s.x, s.id, s.h, s.size(), V(-0.5, -0.5), 0.5 * range);
     sph::PhysicsParams phys;
     phys.viscosity.alpha = 0.1;
-    phys.shifting.A = 0.02;
-    phys.shifting.h_over_dx = kHOverDx;
+    phys.shifting = {true, 0.02};
+    phys.h_over_dx = kHOverDx;
     sph::PairLoop<2> loop(phys);
     sph::testing::evaluate(loop, s, cells, e, g);
     return std::vector<V>(s.shift.begin(), s.shift.begin() + static_cast<long>(s.n_owned));
@@ -243,8 +244,8 @@ std::vector<V> shifts_of(PS s, const sph::PhysicsParams& phys) {
 sph::PhysicsParams shifting_params() {
   sph::PhysicsParams phys;
   phys.viscosity.alpha = 0.1;
-  phys.shifting.A = 0.02;
-  phys.shifting.h_over_dx = kHOverDx;
+  phys.shifting = {true, 0.02};
+  phys.h_over_dx = kHOverDx;
   return phys;
 }
 
@@ -262,7 +263,7 @@ TEST(ParticleShifting, FreeSurfaceTangential) {
   ps.x[k][0] += 0.2 * kDx;
   sph::PhysicsParams phys = shifting_params();
   EXPECT_EQ(shifts_of(ps, phys)[k].norm(), 0.0);
-  phys.shifting.surface = true;
+  phys.shifting.free_surface = sph::ShiftSurface::Tangential;
   const V dr = shifts_of(ps, phys)[k];
   EXPECT_LT(dr[0], -1e-6 * kDx);
   V gradC = V::Zero();

@@ -108,6 +108,10 @@ PS fluid(std::uint64_t seed) {
 
 rf::Params params() {
   rf::Params p;
+  p.epsilon = 0.55;  // the paper's (epsilon, alpha)
+  p.alpha = 0.7;
+  p.seed = 12345;
+  p.merge_every = 10;
   p.d_ref0 = kDx;
   p.max_level = 3;
   p.velocity_threshold = 3.0;

@@ -489,7 +489,8 @@ TEST(PairLoop, KernelCorrectionSurfaceFormExactAlongTheSurface) {
     ps = linear_pressure_scene(79, cells, true);
     sph::PhysicsParams phys;
     phys.viscosity.alpha = 0.1;
-    phys.correction = {true, surface};
+    phys.correction = {true,
+                       surface ? sph::CorrectionSurface::Tangential : sph::CorrectionSurface::Symmetric};
     loop.configure(phys);
     sph::testing::evaluate(loop, ps, cells, e, V::Zero());
   };
@@ -544,8 +545,8 @@ TEST(PairLoop, ShiftDensityCorrectionFollowsTheCorrectedGradient) {
   sph::PhysicsParams phys;
   phys.viscosity.alpha = 0.1;
   phys.correction.enabled = true;
-  phys.shifting.A = 0.02;
-  phys.shifting.h_over_dx = 1.3;
+  phys.shifting = {true, 0.02};
+  phys.h_over_dx = 1.3;
   phys.shifting.correct_density = true;
   sph::PairLoop<2> loop(phys);
   sph::testing::evaluate(loop, ps, cells, e, V(0, 0));

@@ -132,6 +132,9 @@ rf::Params params(rf::Pattern pat = rf::Pattern::Aligned, double eps = 0.55, dou
   p.max_level = 3;
   p.velocity_threshold = 3.0;
   p.seed = 2024;
+  p.merge_velocity_threshold = 5;
+  p.merge_min_steps = 100;
+  p.merge_every = 10;
   return p;
 }
 

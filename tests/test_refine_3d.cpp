@@ -109,6 +109,9 @@ PS fluid(std::uint64_t seed, double rho_amp = 0.01) {
 
 rf::Params params(rf::Pattern pat = rf::Pattern::Aligned) {
   rf::Params p;
+  p.epsilon = 0.55;  // the paper's (epsilon, alpha)
+  p.alpha = 0.7;
+  p.merge_every = 10;
   p.d_ref0 = kDx;
   p.max_level = 3;
   p.velocity_threshold = 3.0;

@@ -374,15 +374,15 @@ void declare_fluid(Section<C>& top) {
                    "Monaghan artificial viscosity (applied only for approaching pairs) and an optional "
                    "laminar viscosity "
                    "(Morris, Fox & Zhu 1997).");
-  v.key("alpha", &C::av_alpha)
+  v.key("alpha", [](C& c) -> double& { return c.physics.viscosity.alpha; })
       .def(0.1)
       .range([](double x) { return x >= 0; }, ">= 0")
       .doc("alpha_Pi (linear term).");
-  v.key("beta", &C::av_beta)
+  v.key("beta", [](C& c) -> double& { return c.physics.viscosity.beta; })
       .def(0.0)
       .range([](double x) { return x >= 0; }, ">= 0")
       .doc("beta_Pi (quadratic term).");
-  v.key("laminar", &C::nu)
+  v.key("laminar", [](C& c) -> double& { return c.physics.laminar.nu; })
       .unit("m^2/s")
       .def(0.0)
       .range([](double x) { return x >= 0; }, ">= 0 (kinematic viscosity, m^2/s; 0 = off)")
@@ -390,9 +390,9 @@ void declare_fluid(Section<C>& top) {
 }
 
 void declare_walls_and_diffusion(Section<C>& top) {
-  using W = C::WallRepulsion;
+  using W = WallRepulsionParams;
   auto w =
-      top.section("wall_repulsion", &C::repulsion)
+      top.section("wall_repulsion", [](C& c) -> W& { return c.physics.repulsion; })
           .doc(
               "Wall repulsion (Monaghan 1994's Lennard-Jones form, exponents 4 and 2): a fluid particle "
               "closer to a wall plane (no_slip or free_slip side) than r0 = distance * its spacing d = "
@@ -413,23 +413,23 @@ void declare_walls_and_diffusion(Section<C>& top) {
           "fluid.reference_speed^2 (2 g H with the Mach rule; (mach sound_speed)^2 when it is 0)")
       .range([](double x) { return x > 0; }, "> 0 (m^2/s^2)")
       .doc("D.");
-  using DD = C::DensityDiffusion;
+  using DD = DensityDiffusionParams;
   auto dd =
-      top.section("density_diffusion", &C::diffusion)
+      top.section("density_diffusion", [](C& c) -> DD& { return c.physics.diffusion; })
           .doc(
               "Density diffusion (delta-SPH) in the continuity equation: + delta c0 sum_j h_ij psi_ij . "
               "grad_i W_ij V_j (src/physics.hpp).");
   dd.choice(
         "model", &DD::model,
-        {{"none", DiffusionModel::None, "off;"},
-         {"molteni", DiffusionModel::Molteni, "Molteni & Colagrossi 2009;"},
-         {"fourtakas", DiffusionModel::Fourtakas,
+        {{"none", Diffusion::None, "off;"},
+         {"molteni", Diffusion::Molteni, "Molteni & Colagrossi 2009;"},
+         {"fourtakas", Diffusion::Fourtakas,
           "Molteni's form on the density less its hydrostatic part (Fourtakas et al. 2019): keeps a column "
           "at rest in equilibrium at walls;"},
-         {"antuono", DiffusionModel::Antuono,
+         {"antuono", Diffusion::Antuono,
           "renormalised density gradient from a first pass (Antuono et al. 2010/2012); one more loop and "
           "one more halo exchange per step."}})
-      .def(DiffusionModel::None)
+      .def(Diffusion::None)
       .doc("The form of psi_ij.");
   dd.key("delta", &DD::delta)
       .def(0.1)
@@ -454,9 +454,9 @@ void declare_walls_and_diffusion(Section<C>& top) {
 }
 
 void declare_corrections(Section<C>& top) {
-  using P = C::Shifting;
+  using P = ShiftingParams;
   auto ps =
-      top.section("particle_shifting", &C::shifting)
+      top.section("particle_shifting", [](C& c) -> P& { return c.physics.shifting; })
           .doc(
               "Particle shifting (Sun et al. 2017, delta+-SPH): after each step every fluid particle with "
               "a full support (Shepard sum >= 0.95, so not the free surface or a splash) moves by dr = -A "
@@ -489,8 +489,9 @@ void declare_corrections(Section<C>& top) {
       .doc(
           "With kernel_correction: a shifted particle with a full support takes the density of its new "
           "place to first order, rho += dr . grad rho, grad rho = (corrected pressure gradient) / c^2.");
+  using K = KernelCorrectionParams;
   auto kc =
-      top.section("kernel_correction")
+      top.section("kernel_correction", [](C& c) -> K& { return c.physics.correction; })
           .doc(
               "Kernel-gradient correction of the pressure term (Bonet & Lok 1999): every fluid particle "
               "with a full support (Shepard sum sum_j V_j W(x_ij, h_j) >= 0.95, each neighbour's own "
@@ -499,9 +500,9 @@ void declare_corrections(Section<C>& top) {
               "arrangement and across a jump of h (daughters next to parents). Momentum is then "
               "conserved only to the accuracy of the correction. One more pass over the neighbours per "
               "step.");
-  kc.key("enabled", &C::kernel_correction).def(false).doc("On or off.");
+  kc.key("enabled", &K::enabled).def(false).doc("On or off.");
   kc.choice(
-        "surface", &C::kernel_correction_surface,
+        "surface", &K::surface,
         {{"symmetric", CorrectionSurface::Symmetric, "the symmetric form;"},
          {"tangential", CorrectionSurface::Tangential,
           "the symmetric form's part along the surface normal n = -grad C/|grad C| (its p_i term holds the "
@@ -511,7 +512,8 @@ void declare_corrections(Section<C>& top) {
       .doc("The pressure term near the free surface (Shepard sum in [0.5, 0.95), det >= 0.25).");
   top.check(
       [](const C& c) {
-        if (!c.shifting.enabled || !c.shifting.correct_density || c.kernel_correction) return Issue{};
+        const auto& ph = c.physics;
+        if (!ph.shifting.enabled || !ph.shifting.correct_density || ph.correction.enabled) return Issue{};
         return Issue{
             "needs kernel_correction.enabled: true (the density gradient is the corrected pressure "
             "gradient)",

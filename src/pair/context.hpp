@@ -110,6 +110,7 @@ struct Context {
   const TaitEos* eos;
   Vec<Dim> g;                       ///< gravity [m/s^2]
   const SupportPass<Dim>* support;  ///< the support pass (src/pair/support.hpp), when it ran
+  double h_over_dx;                 ///< a particle's spacing is h / h_over_dx
 };
 
 /// The base of every term: hooks that do nothing, hidden by the term's own.

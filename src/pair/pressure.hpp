@@ -20,10 +20,13 @@
 
 namespace sph {
 
+/// kernel_correction.surface: the pressure term near the free surface.
+enum class CorrectionSurface { Symmetric, Tangential };
+
 /// kernel_correction.*: the corrected form on (enabled) and its surface form.
 struct KernelCorrectionParams {
   bool enabled = false;
-  bool surface = false;  ///< kernel_correction.surface: tangential
+  CorrectionSurface surface = CorrectionSurface::Symmetric;
 };
 
 namespace pair {

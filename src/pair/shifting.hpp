@@ -23,12 +23,15 @@
 
 namespace sph {
 
-/// particle_shifting.*: A (0: the term is off), the h/dx of the tensile term's
-/// spacing, the tangential surface form, the interface factor, the density correction.
+/// particle_shifting.free_surface: the shift near the free surface.
+enum class ShiftSurface { None, Tangential };
+
+/// particle_shifting.*: on or off, the coefficient A, the surface form, the
+/// interface factor, the density correction.
 struct ShiftingParams {
-  double A = 0.0;
-  double h_over_dx = 1.3;
-  bool surface = false;
+  bool enabled = false;
+  double coefficient = 0.0;
+  ShiftSurface free_surface = ShiftSurface::None;
   double interface = 1.0;
   bool correct_density = false;
 };
@@ -52,12 +55,12 @@ struct Shifting : Term<Dim> {
   static constexpr bool kOwnSupport = true;
 
   explicit Shifting(const ShiftingParams& p) : p_(p), wd_(std::make_shared<std::vector<double>>()) {}
-  static bool enabled(const ShiftingParams& p) { return p.A > 0; }
+  static bool enabled(const ShiftingParams& p) { return p.enabled; }
 
   void prepare(const ParticleSet<Dim>& ps, const Entries<Dim>&, const Context<Dim>& ctx) {
     // The tensile term's W(d_j, h_j): once per entry.
     wd_->resize(ps.size());
-    for (std::size_t k = 0; k < ps.size(); ++k) (*wd_)[k] = Kernel::W(ps.h[k] / p_.h_over_dx, ps.h[k]);
+    for (std::size_t k = 0; k < ps.size(); ++k) (*wd_)[k] = Kernel::W(ps.h[k] / ctx.h_over_dx, ps.h[k]);
     wd_at_ = wd_->data();
     support_ = ctx.support;
   }
@@ -80,12 +83,12 @@ struct Shifting : Term<Dim> {
     own.shepard += Kernel::W(0.0, hi) * e.m[i.i] / i.rho;
     V dr = V::Zero();
     if (own.shepard >= kFullSupport) {
-      dr = (-p_.A * 4.0 * hi * hi) * own.gradC;
-    } else if (p_.surface && own.shepard >= kSurfaceMin) {
+      dr = (-p_.coefficient * 4.0 * hi * hi) * own.gradC;
+    } else if (p_.free_surface == ShiftSurface::Tangential && own.shepard >= kSurfaceMin) {
       // Near the free surface: the tangential part only, so that the surface
       // layers are regularised along it without being pushed out.
       const V nrm = support_->normal(i.i);
-      dr = (-p_.A * 4.0 * hi * hi) * (own.gradC - own.gradC.dot(nrm) * nrm);
+      dr = (-p_.coefficient * 4.0 * hi * hi) * (own.gradC - own.gradC.dot(nrm) * nrm);
     }
     const double len = dr.norm(), cap = kMax * hi;
     if (len > cap) dr *= cap / len;

@@ -23,12 +23,13 @@ struct WallPlane {
   double inward = 1;
 };
 
-/// wall_repulsion.*: the planes that repel (empty: none), r0 / h_i
-/// (distance / (h/dx)) and D [m^2/s^2].
+/// wall_repulsion.*: on or off, r0 as a fraction of the spacing, D
+/// [m^2/s^2]; and the planes that repel (the tank's walls: src/case_params.hpp).
 struct WallRepulsionParams {
+  bool enabled = false;
+  double distance = 0.0;
+  double strength = 0.0;
   std::vector<WallPlane> planes;
-  double r0 = 0.0;
-  double D = 0.0;
 };
 
 namespace pair {
@@ -36,11 +37,15 @@ namespace pair {
 template <int Dim>
 struct WallRepulsion : Term<Dim> {
   using typename Term<Dim>::Sum;
-  explicit WallRepulsion(const WallRepulsionParams& p) : r0_(p.r0), D_(p.D) {
+  explicit WallRepulsion(const WallRepulsionParams& p) : distance_(p.distance), D_(p.strength) {
     if (p.planes.size() > planes_.size())
       throw std::invalid_argument("WallRepulsion: more than 2 planes per axis");
-    for (const WallPlane& w : p.planes) planes_[n_++] = w;
+    if (p.enabled)
+      for (const WallPlane& w : p.planes) planes_[n_++] = w;
     on_ = n_ > 0 && D_ > 0;
+  }
+  void prepare(const ParticleSet<Dim>&, const Entries<Dim>&, const Context<Dim>& ctx) {
+    if (on_) r0_ = distance_ / ctx.h_over_dx;  // r0 / h_i
   }
 
   void finish(const Self<Dim>& i, const Entries<Dim>&, Sums<Dim>& s, Sum&, ParticleSet<Dim>&) const {
@@ -59,7 +64,7 @@ struct WallRepulsion : Term<Dim> {
   // A copy per thread of the loop: no heap storage.
   std::array<WallPlane, 2 * Dim> planes_{};
   std::size_t n_ = 0;
-  double r0_, D_;
+  double distance_, D_, r0_ = 0.0;
   bool on_ = false;
 };
 

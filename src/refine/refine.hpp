@@ -106,27 +106,30 @@ struct Zone {
   std::vector<double> lower, upper;
 };
 
+/// The refinement's parameters, from the case (refine::make_params,
+/// src/case_params.cpp): the defaults are the case schema's
+/// (src/config/case_schema.cpp), not the zeros the members start with.
 struct Params {
   Criterion criterion = Criterion::Velocity;
-  double velocity_threshold = 10;  ///< refine where |v| > this [m/s]
-  std::vector<Zone> zones;         ///< refine inside any of these boxes
-  double epsilon = 0.55;           ///< square side in units of d_ref(level)
-  double alpha = 0.7;              ///< h_d = alpha h_n
+  double velocity_threshold = 0;  ///< refine where |v| > this [m/s]
+  std::vector<Zone> zones;        ///< refine inside any of these boxes
+  double epsilon = 0;             ///< square side in units of d_ref(level)
+  double alpha = 0;               ///< h_d = alpha h_n
   Pattern pattern = Pattern::Aligned;
   /// Daughter density: false, the Shepard estimate (eq. 5); true, its
   /// first-order (linear moving-least-squares) correction, exact for a linear
   /// density field also where the support is truncated (free surface).
   bool linear_density = false;
-  std::uint64_t seed = 12345;  ///< key of the rotation angles
-  int max_level = 1;           ///< particles at this level are not refined
-  double d_ref0 = 0;           ///< initial spacing (resolution.dx) [m]
+  std::uint64_t seed = 0;  ///< key of the rotation angles
+  int max_level = 0;       ///< particles at this level are not refined
+  double d_ref0 = 0;       ///< initial spacing (resolution.dx) [m]
   /// Minimum distance of a daughter from a wall plane, in units of d_ref(level+1).
   double wall_clearance = 0.25;
   // --- coarsening (src/refine/merge.hpp) ---
   bool merge = false;                   ///< refinement.merge.enabled (with mode dynamic)
-  double merge_velocity_threshold = 5;  ///< calm where |v| < this [m/s] (velocity criterion)
-  std::uint64_t merge_min_steps = 100;  ///< steps every sibling must have been calm
-  std::uint64_t merge_every = 10;       ///< steps between merge waves
+  double merge_velocity_threshold = 0;  ///< calm where |v| < this [m/s] (velocity criterion)
+  std::uint64_t merge_min_steps = 0;    ///< steps every sibling must have been calm
+  std::uint64_t merge_every = 0;        ///< steps between merge waves
   /// Every smoothing length a particle can have: for each block,
   /// h_over_dx dx / 2^s (its static splits s), then alpha times that, level
   /// by level up to max_level, computed as the split computes it (alpha * h);
