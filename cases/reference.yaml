@@ -242,9 +242,9 @@ time:
 
 # Particle shifting (Sun et al. 2017, delta+-SPH): after each step every fluid
 # particle with a full support (Shepard sum >= 0.95, so not the free surface or
-# a splash) moves by dr = -A (2h)^2 sum_j (1 + 0.2 (W_ij/W(d))^4) grad_i W(h_j)
-# V_j, at most 0.1 h; velocity and density unchanged. Keeps a low-viscosity
-# square lattice from rearranging (cases/tank_at_rest_long.yaml).
+# a splash) moves by dr = -A (2h)^2 sum_j (1 + R (W_ij/W(d))^4) grad_i W(h_j)
+# V_j (R = tensile), at most 0.1 h; velocity and density unchanged. Keeps a
+# low-viscosity square lattice from rearranging (cases/tank_at_rest_long.yaml).
 particle_shifting:
   # bool, default false. On or off.
   enabled: false
@@ -262,6 +262,11 @@ particle_shifting:
   # where no arrangement makes the two lattices' concentration uniform, so a
   # full shift never vanishes and drifts particles across the interface.
   interface: 1
+  # number, default 0.2, 0 <= tensile <= 1. R of the tensile term (1 + R
+  # (W_ij/W(d))^4): it pushes apart pairs closer than the spacing d, against
+  # the clustering of the tensile instability (Sun et al. 2017 use 0.2); 0 =
+  # the plain gradient of the concentration.
+  tensile: 0.2
   # bool, default false. With kernel_correction: a shifted particle with a full
   # support takes the density of its new place to first order, rho += dr . grad
   # rho, grad rho = (corrected pressure gradient) / c^2.

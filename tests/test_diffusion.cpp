@@ -9,7 +9,8 @@
 // - the repulsion is zero on a lattice whose first layer sits at d/2 and
 //   pushes a particle that comes closer than r0 = distance * d;
 // - particle shifting: none on a regular lattice or at the free surface, a
-//   displaced particle is shifted back.
+//   displaced particle is shifted back; its tensile term
+//   (particle_shifting.tensile) against a brute-force sum.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -202,6 +203,7 @@ TEST(ParticleShifting, LatticeAndPerturbation) {
     sph::PhysicsParams phys;
     phys.viscosity.alpha = 0.1;
     phys.shifting = {true, 0.02};
+    phys.shifting.tensile = 0.2;
     phys.h_over_dx = kHOverDx;
     sph::PairLoop<2> loop(phys);
     sph::testing::evaluate(loop, s, cells, e, g);
@@ -245,6 +247,7 @@ sph::PhysicsParams shifting_params() {
   sph::PhysicsParams phys;
   phys.viscosity.alpha = 0.1;
   phys.shifting = {true, 0.02};
+  phys.shifting.tensile = 0.2;
   phys.h_over_dx = kHOverDx;
   return phys;
 }
@@ -303,5 +306,66 @@ TEST(ParticleShifting, InterfaceFactor) {
   }
   EXPECT_GT(at_interface, 20u);
   EXPECT_GT(shifted_elsewhere, 20u);
+}
+}  // namespace
+
+namespace {
+// particle_shifting.tensile: on a jittered lattice of mixed sizes, every
+// shift with a full support is the brute-force -A (2 h_i)^2 sum_j (1 + R
+// (W(r_ij, h_j)/W(d_j, h_j))^4) grad_i W(x_ij, h_j) V_j (d_j = h_j/(h/dx)),
+// for R = 0 (the plain concentration gradient) and R = 0.5, and R changes it.
+// Tolerance: the two sums add the same terms in another order, so they agree
+// to a few eps times the sum of |terms| (the tolerance of test_pair_loop,
+// 1e-12 of it); R = 0.5 moves the shifts of this lattice by percents.
+TEST(ParticleShifting, TensileTermAgainstBruteForce) {
+  PS ps = lattice(true, 0.0, false, V(0, 0), 1);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (std::size_t i = 0; i < ps.n_owned; ++i) ps.x[i] += 0.05 * kDx * V(u(rng), u(rng));
+  using K = sph::CubicSpline<2>;
+  const double A = 0.002;  // small enough that no shift reaches the cap 0.1 h
+  std::vector<V> dr[2];
+  double worst = 0, changed = 0;
+  std::size_t checked = 0;
+  for (int run = 0; run < 2; ++run) {
+    const double R = run == 0 ? 0.0 : 0.5;
+    sph::PhysicsParams phys = shifting_params();
+    phys.shifting.coefficient = A;
+    phys.shifting.tensile = R;
+    dr[run] = shifts_of(ps, phys);
+    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+      double shep = K::W(0.0, ps.h[i]) * ps.m[i] / ps.rho[i];
+      V sum = V::Zero(), sum_abs = V::Zero();
+      for (std::size_t j = 0; j < ps.size(); ++j) {
+        const V d = ps.x[i] - ps.x[j];
+        const double r = d.norm(), hj = ps.h[j], Vj = ps.m[j] / ps.rho[j];
+        if (j == i || r >= 2 * hj) continue;
+        shep += K::W(r, hj) * Vj;
+        const double t = K::W(r, hj) / K::W(hj / kHOverDx, hj);
+        const V term = (1 + R * std::pow(t, 4)) * K::F(r, hj) * Vj * d;
+        sum += term;
+        sum_abs += term.cwiseAbs();
+      }
+      if (shep < sph::pair::kFullSupport) continue;
+      const double s = A * 4 * ps.h[i] * ps.h[i];
+      ASSERT_LT((s * sum).norm(), 0.1 * ps.h[i]) << "particle " << i << " reaches the cap";
+      for (int d = 0; d < 2; ++d)
+        worst = std::max(worst, std::abs(dr[run][i][d] + s * sum[d]) / (s * sum_abs[d] + 1e-300));
+      checked += run;
+    }
+  }
+  double largest = 0;  // the largest shift with R = 0
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    largest = std::max(largest, dr[0][i].norm());
+    changed = std::max(changed, (dr[1][i] - dr[0][i]).norm());
+  }
+  changed /= largest;
+  EXPECT_GT(checked, 200u);
+  EXPECT_LE(worst, 1e-12);
+  EXPECT_GT(changed, 0.01);
+  std::printf(
+      "  tensile term: worst %.1e of sum|terms| (%zu particles); R = 0.5 changes a shift by %.0f%% of the "
+      "largest\n",
+      worst, checked, 100 * changed);
 }
 }  // namespace

@@ -546,6 +546,7 @@ TEST(PairLoop, ShiftDensityCorrectionFollowsTheCorrectedGradient) {
   phys.viscosity.alpha = 0.1;
   phys.correction.enabled = true;
   phys.shifting = {true, 0.02};
+  phys.shifting.tensile = 0.2;
   phys.h_over_dx = 1.3;
   phys.shifting.correct_density = true;
   sph::PairLoop<2> loop(phys);

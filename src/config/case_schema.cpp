@@ -460,7 +460,8 @@ void declare_corrections(Section<C>& top) {
           .doc(
               "Particle shifting (Sun et al. 2017, delta+-SPH): after each step every fluid particle with "
               "a full support (Shepard sum >= 0.95, so not the free surface or a splash) moves by dr = -A "
-              "(2h)^2 sum_j (1 + 0.2 (W_ij/W(d))^4) grad_i W(h_j) V_j, at most 0.1 h; velocity and density "
+              "(2h)^2 sum_j (1 + R (W_ij/W(d))^4) grad_i W(h_j) V_j (R = tensile), at most 0.1 h; velocity "
+              "and density "
               "unchanged. Keeps a low-viscosity square lattice from rearranging "
               "(cases/tank_at_rest_long.yaml).");
   ps.key("enabled", &P::enabled).def(false).doc("On or off.");
@@ -484,6 +485,13 @@ void declare_corrections(Section<C>& top) {
           "Factor of dr for a particle with a neighbour of another smoothing length in its sum (a refinement "
           "interface), where no arrangement makes the two lattices' concentration uniform, so a full shift "
           "never vanishes and drifts particles across the interface.");
+  ps.key("tensile", &P::tensile)
+      .def(0.2)
+      .range([](double x) { return x >= 0 && x <= 1; }, "0 <= tensile <= 1")
+      .doc(
+          "R of the tensile term (1 + R (W_ij/W(d))^4): it pushes apart pairs closer than the spacing d, "
+          "against the clustering of the tensile instability (Sun et al. 2017 use 0.2); 0 = the plain "
+          "gradient of the concentration.");
   ps.key("correct_density", &P::correct_density)
       .def(false)
       .doc(

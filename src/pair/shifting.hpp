@@ -1,7 +1,7 @@
 // Particle shifting (Sun et al. 2017, delta+-SPH; docs/method.md, "Particle
 // shifting"): after the closing kick the positions move by
 //   dr_i = -A (2 h_i)^2 sum_j (1 + R (W(r_ij, h_j) / W(d_j, h_j))^4) grad_i W(x_ij, h_j) V_j,
-// d_j = h_j / (h/dx) the neighbour's spacing, R = kTensile, for particles with a
+// d_j = h_j / (h/dx) the neighbour's spacing, R = particle_shifting.tensile, for particles with a
 // full support (src/pair/support.hpp); near the free surface, with
 // particle_shifting.free_surface = tangential, by the part of dr tangential to
 // the surface (normal from the support pass), else not at all; |dr| <= 0.1 h_i.
@@ -34,6 +34,7 @@ struct ShiftingParams {
   ShiftSurface free_surface = ShiftSurface::None;
   double interface = 1.0;
   bool correct_density = false;
+  double tensile = 0.0;  ///< R of the tensile term (Sun et al. 2017: 0.2)
 };
 
 namespace pair {
@@ -42,8 +43,6 @@ template <int Dim>
 struct Shifting : Term<Dim> {
   using V = Vec<Dim>;
   using Kernel = CubicSpline<Dim>;
-  /// The tensile term's R (Sun et al. 2017).
-  static constexpr double kTensile = 0.2;
   /// |dr| <= kMax h_i.
   static constexpr double kMax = 0.1;
   struct Sum {
@@ -73,7 +72,7 @@ struct Shifting : Term<Dim> {
       const double t = w / wd_at_[j];
       own.shepard += w * Vj;
       own.interface = own.interface || hj != i.h;
-      own.gradC += ((1.0 + kTensile * t * t * t * t) * Kernel::F(rj, hj) * Vj) * dx;
+      own.gradC += ((1.0 + p_.tensile * t * t * t * t) * Kernel::F(rj, hj) * Vj) * dx;
     }
   }
   void finish(const Self<Dim>& i, const Entries<Dim>& e, Sums<Dim>& s, Sum& own, ParticleSet<Dim>& ps) const {
