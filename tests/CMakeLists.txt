@@ -1,8 +1,11 @@
 # Unit tests: one file per module. MPI tests are registered per rank count
 # (name_npN) with PROCESSORS set, so `ctest -j` does not oversubscribe; the
 # Open MPI variables for running as root and --oversubscribe are set here, so
-# nobody has to remember them.
+# nobody has to remember them. Scenarios are case files (tests/cases/, the
+# shipped ones in cases/); --set is left where a test is about --set or varies
+# one thing on purpose.
 set(SPLITSPH_MPIEXEC_ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1)
+set(SPLITSPH_TEST_CASES ${CMAKE_CURRENT_SOURCE_DIR}/cases)
 
 function(splitsph_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;RANKS;LABELS" ${ARGN})
@@ -74,13 +77,13 @@ splitsph_test(test_probes SOURCES test_probes.cpp LIBS sph_core)
 splitsph_test(test_probes_tank SOURCES test_probes_tank.cpp mpi_main.cpp LIBS sph_app RANKS 1 2 LABELS slow)
 splitsph_test(test_physics SOURCES test_physics.cpp mpi_main.cpp LIBS sph_app RANKS 1 2 LABELS slow)
 
-# invariance_series(PREFIX ARGS_VAR EXTRA_LABELS RUN...): for each RUN (npN:
-# N ranks; threads2: one rank, 2 threads) the test PREFIX_run_RUN writing
-# PREFIX/RUN (fixture PREFIX_RUN), and for each RUN but np1 the test
-# PREFIX_identical_np1_RUN: its final snapshot equals np1's, bit for bit
-# (tools/compare_snapshots.py). EXTRA_LABELS: "" or ";slow".
-function(invariance_series prefix args_var extra_labels)
-  set(args ${${args_var}})
+# invariance_series(PREFIX CASE EXTRA_LABELS RUN...): for each RUN (npN: N
+# ranks; threads2: one rank, 2 threads) the test PREFIX_run_RUN, a run of the
+# case file CASE writing PREFIX/RUN (fixture PREFIX_RUN), and for each RUN
+# but np1 the test PREFIX_identical_np1_RUN: its final snapshot equals np1's,
+# bit for bit (tools/compare_snapshots.py). EXTRA_LABELS: "" or ";slow".
+function(invariance_series prefix case extra_labels)
+  set(args run ${case} --quiet)
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/${prefix})
   foreach(run ${ARGN})
     if(run STREQUAL "threads2")
@@ -117,11 +120,8 @@ endfunction()
 # be the same text on every rank count (each probe's terms summed in id
 # order); the floor, column, front and mid probes straddle rank borders in
 # 30-220 of the 501 rows on 3 ranks (measured).
-set(SPLITSPH_RANKS_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set refinement.mode=dynamic
-    --set time.max_steps=2500 --set output.snapshot_every=100 --set output.diagnostics_every=50
-    --set output.probes.every=5
-    --set "output.probes.points=[{name: wall, position: [0, 5]}, {name: floor, position: [12.5, 0]}, {name: col, position: [10, 10]}, {name: front, position: [40, 0.5]}, {name: mid, position: [20, 5]}]")
-invariance_series(ranks SPLITSPH_RANKS_ARGS "" np1 np2 np3 np4 threads2)
+set(SPLITSPH_RANKS_CASE ${SPLITSPH_TEST_CASES}/dambreak_dynamic_probes.yaml)
+invariance_series(ranks ${SPLITSPH_RANKS_CASE} "" np1 np2 np3 np4 threads2)
 foreach(other np2 np3 np4 threads2)
   add_test(NAME ranks_identical_points_np1_${other}
            COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_CURRENT_BINARY_DIR}/ranks/np1/probes/points.csv
@@ -133,12 +133,7 @@ endforeach()
 # The same in 3D: the 3D dam break at its coarse spacing (1350 particles)
 # with dynamic refinement (8 daughters; about 350 splits and 9 rebalances in
 # 800 steps), point probes and water-height probes riding along.
-set(SPLITSPH_RANKS3D_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak_3d.yaml --quiet --set resolution.dx=1.666667
-    --set refinement.mode=dynamic --set refinement.velocity_threshold=7 --set time.max_steps=800
-    --set output.snapshot_every=100 --set output.diagnostics_every=50 --set output.probes.every=5
-    --set "output.probes.points=[{name: wall, position: [0, 5, 5]}, {name: floor, position: [12.5, 5, 0]}, {name: side, position: [10, 0, 10]}]"
-    --set "output.probes.water_height=[[5, 5], [20, 2]]")
-invariance_series(ranks3d SPLITSPH_RANKS3D_ARGS "" np1 np2 np3 np4 threads2)
+invariance_series(ranks3d ${SPLITSPH_TEST_CASES}/dambreak_3d_dynamic_probes.yaml "" np1 np2 np3 np4 threads2)
 foreach(other np2 np3 np4 threads2)
   foreach(csv points water_height)
     add_test(NAME ranks3d_identical_${csv}_np1_${other}
@@ -155,12 +150,7 @@ set_tests_properties(tools_3d PROPERTIES FIXTURES_REQUIRED ranks3d_np1 LABELS sy
 # Coarsening in 3D: the coarse 3D dam break refined in a zone (random
 # rotations) and merged outside it, groups of 8 (586 splits and 62
 # merges in 800 steps, 1 across ranks on 2), 1 and 2 ranks bitwise; at least 20 merges.
-set(SPLITSPH_MERGE3D_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak_3d.yaml --quiet --set resolution.dx=1.666667
-    --set refinement.mode=dynamic --set refinement.pattern=random_rotation --set refinement.criterion=zone
-    --set "refinement.zones=[{lower: [10, 0, 0], upper: [25, 10, 25]}]" --set refinement.merge.enabled=true
-    --set refinement.merge.min_steps=50 --set time.max_steps=800 --set output.snapshot_every=100
-    --set output.diagnostics_every=50)
-invariance_series(merge3d SPLITSPH_MERGE3D_ARGS "" np1 np2)
+invariance_series(merge3d ${SPLITSPH_TEST_CASES}/dambreak_3d_merge.yaml "" np1 np2)
 add_test(NAME merge3d_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/merge_checks.py 20
                                      ${CMAKE_CURRENT_BINARY_DIR}/merge3d/np1 ${CMAKE_CURRENT_BINARY_DIR}/merge3d/np2)
 set_tests_properties(merge3d_counts PROPERTIES FIXTURES_REQUIRED "merge3d_np1;merge3d_np2" LABELS system)
@@ -191,13 +181,11 @@ set_tests_properties(open_outflow_np2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPL
 # dam break's 95th-percentile imbalance <= 1.15 on 2 ranks (900 particles; and
 # 14,400 to t = 2.5 s, about 3.5 minutes: slow).
 add_test(NAME imbalance_900_np2 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/imbalance_p95.py
-                                        $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR} 2 1.15)
+                                        $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml 2 1.15)
 set_tests_properties(imbalance_900_np2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
                      LABELS "mpi;system")
 add_test(NAME imbalance_14400_np2 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/imbalance_p95.py
-                                          $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR} 2 1.15
-                                          --set resolution.dx=0.208334 --set time.end=2.5
-                                          --set output.diagnostics_every=10)
+                                          $<TARGET_FILE:splitsph> ${SPLITSPH_TEST_CASES}/dambreak_14400.yaml 2 1.15)
 set_tests_properties(imbalance_14400_np2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
                      TIMEOUT 1800 LABELS "mpi;system;slow")
 
@@ -214,7 +202,7 @@ foreach(np 2 3)
 endforeach()
 add_test(NAME ranks_run_np3_chunked
          COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 3 --oversubscribe $<TARGET_FILE:splitsph>
-                 ${SPLITSPH_RANKS_ARGS} --out ${CMAKE_CURRENT_BINARY_DIR}/ranks/np3_chunked)
+                 run ${SPLITSPH_RANKS_CASE} --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/ranks/np3_chunked)
 set_tests_properties(ranks_run_np3_chunked PROPERTIES PROCESSORS 3
                      ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV};SPLITSPH_MAX_MESSAGE_BYTES=200"
                      FIXTURES_SETUP ranks_np3_chunked LABELS "mpi;system")
@@ -237,23 +225,13 @@ set_tests_properties(local_chain_soak PROPERTIES PROCESSORS 3 TIMEOUT 900 LABELS
 # form (its renormalised gradient travels to the halo copies in a second
 # exchange and is mirrored onto the wall ghosts) with dynamic refinement, so
 # daughters and parents mix, on 1, 2, 3 ranks and on 2 threads, bitwise.
-set(SPLITSPH_DIFF_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set refinement.mode=dynamic
-    --set density_diffusion.model=antuono --set particle_shifting.enabled=true --set time.max_steps=800
-    --set output.snapshot_every=100
-    --set output.diagnostics_every=50)
-invariance_series(diffusion SPLITSPH_DIFF_ARGS "" np1 np2 np3 threads2)
+invariance_series(diffusion ${SPLITSPH_TEST_CASES}/dambreak_antuono_shifting.yaml "" np1 np2 np3 threads2)
 
 # The kernel-gradient correction (its support pass reads owned, halo and
 # ghost entries) with its surface form, the tangential, interface-weakened
 # and density-correcting shift and the linear density of the daughters keep
 # it too: the dynamic dam break with all of them.
-set(SPLITSPH_KGC_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set refinement.mode=dynamic
-    --set kernel_correction.enabled=true --set kernel_correction.surface=tangential --set particle_shifting.enabled=true
-    --set particle_shifting.free_surface=tangential --set particle_shifting.interface=0.5
-    --set particle_shifting.correct_density=true --set refinement.density=linear
-    --set density_diffusion.model=fourtakas --set time.max_steps=800 --set output.snapshot_every=100
-    --set output.diagnostics_every=50)
-invariance_series(correction SPLITSPH_KGC_ARGS "" np1 np3 threads2)
+invariance_series(correction ${SPLITSPH_TEST_CASES}/dambreak_correction.yaml "" np1 np3 threads2)
 
 # Coarsening keeps the answer rank- and thread-independent: the dam break
 # with the zone criterion over the right half of the column (540 splits at
@@ -261,11 +239,7 @@ invariance_series(correction SPLITSPH_KGC_ARGS "" np1 np3 threads2)
 # flow out of the zone merge back, 193 groups in 2500 steps, some of them
 # with siblings on two ranks (merges_across_ranks >= 1 is checked), on 1, 2,
 # 3 and 4 ranks and on 2 threads, bitwise.
-set(SPLITSPH_MERGE_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set refinement.mode=dynamic
-    --set refinement.criterion=zone --set "refinement.zones=[{lower: [10, 0], upper: [25, 25]}]"
-    --set refinement.merge.enabled=true --set refinement.merge.min_steps=50 --set output.snapshot_every=100
-    --set output.diagnostics_every=50 --set time.max_steps=2500)
-invariance_series(merge SPLITSPH_MERGE_ARGS "" np1 np2 np3 np4 threads2)
+invariance_series(merge ${SPLITSPH_TEST_CASES}/dambreak_merge.yaml "" np1 np2 np3 np4 threads2)
 add_test(NAME merge_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/merge_checks.py 150
                                    ${CMAKE_CURRENT_BINARY_DIR}/merge/np1 ${CMAKE_CURRENT_BINARY_DIR}/merge/np2
                                    ${CMAKE_CURRENT_BINARY_DIR}/merge/np3 ${CMAKE_CURRENT_BINARY_DIR}/merge/np4)
@@ -276,10 +250,7 @@ set_tests_properties(merge_counts PROPERTIES FIXTURES_REQUIRED "merge_np1;merge_
 # particles at the peak, levels 0-3 side by side) to t = 1.8 s, 890 merges;
 # 1 and 2 ranks bitwise. The density bound is lowered as in the dam break
 # (README "Coarsening": a level-3 spray particle reaches 0.5 rho0).
-set(SPLITSPH_LEVEL3_ARGS run ${CMAKE_SOURCE_DIR}/cases/drop_splash.yaml --quiet --set refinement.mode=dynamic
-    --set refinement.max_level=3 --set refinement.merge.enabled=true --set fluid.density_min=100
-    --set time.end=1.8 --set output.snapshot_every=10 --set output.diagnostics_every=50)
-invariance_series(merge_level3 SPLITSPH_LEVEL3_ARGS ";slow" np1 np2)
+invariance_series(merge_level3 ${SPLITSPH_TEST_CASES}/drop_splash_level3.yaml ";slow" np1 np2)
 add_test(NAME merge_level3_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/merge_checks.py 500
                                           ${CMAKE_CURRENT_BINARY_DIR}/merge_level3/np1
                                           ${CMAKE_CURRENT_BINARY_DIR}/merge_level3/np2)
@@ -309,10 +280,7 @@ set_tests_properties(merge_tank PROPERTIES LABELS "restart;system")
 # Two levels of split and merge: the drop splash with max_level 2 (level-2
 # daughters of level-1 daughters, merged back level by level), 1 and 3 ranks,
 # bitwise; at least 100 merges.
-set(SPLITSPH_LEVEL2_ARGS run ${CMAKE_SOURCE_DIR}/cases/drop_splash.yaml --quiet --set refinement.mode=dynamic
-    --set refinement.max_level=2 --set refinement.merge.enabled=true --set time.end=3 --set output.snapshot_every=10
-    --set output.diagnostics_every=50)
-invariance_series(merge_level2 SPLITSPH_LEVEL2_ARGS "" np1 np3)
+invariance_series(merge_level2 ${SPLITSPH_TEST_CASES}/drop_splash_level2.yaml "" np1 np3)
 add_test(NAME merge_level2_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/merge_checks.py 100
                                           ${CMAKE_CURRENT_BINARY_DIR}/merge_level2/np1
                                           ${CMAKE_CURRENT_BINARY_DIR}/merge_level2/np3)

@@ -1,8 +1,8 @@
 #!/bin/bash
-# No allocation per step (issue 11): the dam break on one rank, 60 and 260
+# No allocation per step: the dam break on one rank with its outputs off but
+# the last diagnostics row (tests/cases/dambreak_outputs_off.yaml), 60 and 260
 # steps, under a malloc-counting LD_PRELOAD shim; the difference over the 200
-# extra steps must stay below 0.5 mallocs per step (outputs off except the
-# last diagnostics row; measured: 0.0).
+# extra steps must stay below 0.5 mallocs per step (measured: 0.0).
 #   bash tests/alloc_per_step.sh SPLITSPH_BINARY SOURCE_DIR SHIM_LIBRARY
 set -u
 BIN=$1
@@ -12,9 +12,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 count() {  # steps -> mallocs of the run
   rm -f "$work"/count.*
-  MALLOC_COUNT_OUT="$work/count" LD_PRELOAD="$SHIM" "$BIN" run "$SRC/cases/dambreak.yaml" --quiet \
-    --out "$work/run$1" --set time.max_steps="$1" --set output.snapshot_every=0 \
-    --set output.diagnostics_every=1000000 --set output.checkpoint_at_end=false --set decomposition.rebalance_every=0 \
+  MALLOC_COUNT_OUT="$work/count" LD_PRELOAD="$SHIM" "$BIN" run "$SRC/tests/cases/dambreak_outputs_off.yaml" --quiet \
+    --out "$work/run$1" --set time.max_steps="$1" \
     > /dev/null 2>&1 || { echo "alloc_per_step: the run of $1 steps failed" >&2; exit 1; }
   cat "$work"/count.* | sort -n | tail -1
 }

@@ -33,7 +33,9 @@ pid=""
 trap '[[ -n $pid ]] && kill -9 $(pgrep -P $pid) $pid 2>/dev/null; rm -rf "$TMP"' EXIT
 OUT=$TMP/run
 LIMIT=30
-ARGS=(run "$SRC/cases/dambreak.yaml" --out "$OUT" --set output.diagnostics_every=1)
+# The dam break with a diagnostics row every step (tests/cases/dambreak_failures.yaml);
+# each mode sets the end and the outputs it breaks or waits for.
+ARGS=(run "$SRC/tests/cases/dambreak_failures.yaml" --out "$OUT")
 
 passed=0 failed=0
 pass() { passed=$((passed + 1)); echo "ok    $1"; }

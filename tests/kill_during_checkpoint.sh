@@ -6,6 +6,8 @@
 #
 #   bash tests/kill_during_checkpoint.sh SPLITSPH_BINARY SOURCE_DIR
 #
+# The scene: tests/cases/dambreak_checkpoints.yaml (the dam break to t = 1,
+# a checkpoint every 0.2 s, the newest 5 kept, no snapshots).
 # 1. the dam break on 2 ranks, checkpoints every 0.2 s, to step 400 (t ~ 0.38):
 #    checkpoints at t = 0, 0.2 and the end, the newest (checkpoint_N) is kept;
 # 2. --restart latest with SPLITSPH_CHECKPOINT_DELAY_SECONDS=30: the write of
@@ -24,7 +26,8 @@ fi
 BIN=$1
 SRC=$2
 [[ -x $BIN ]] || { echo "$0: $BIN: not an executable" >&2; exit 2; }
-[[ -f $SRC/cases/dambreak.yaml ]] || { echo "$0: $SRC: no cases/dambreak.yaml (give the source tree)" >&2; exit 2; }
+CASE=$SRC/tests/cases/dambreak_checkpoints.yaml
+[[ -f $CASE ]] || { echo "$0: $SRC: no tests/cases/dambreak_checkpoints.yaml (give the source tree)" >&2; exit 2; }
 
 export OMPI_ALLOW_RUN_AS_ROOT=${OMPI_ALLOW_RUN_AS_ROOT:-1}
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=${OMPI_ALLOW_RUN_AS_ROOT_CONFIRM:-1}
@@ -37,8 +40,7 @@ pid=""
 trap '[[ -n $pid ]] && kill -9 $(pgrep -P $pid) $pid 2>/dev/null; rm -rf "$TMP"' EXIT
 OUT=$TMP/run
 CK=$OUT/checkpoints
-ARGS=(run "$SRC/cases/dambreak.yaml" --set output.checkpoint_every=0.2 --set time.end=1
-      --set output.snapshot_every=0 --set output.checkpoint_keep=5)
+ARGS=(run "$CASE")
 
 passed=0
 failed=0

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Merging inside water at rest creates no flow: the tank at rest
-# (cases/hydrostatic.yaml) with its middle third split at the first step
-# (zone criterion), run to 0.5 s; then continued from its checkpoint with the
-# zone moved out of the tank and merging on, to 1.5 s: every group of four
+# Merging inside water at rest creates no flow: the tank at rest with its
+# middle third split at the first step (zone criterion), run to 0.5 s
+# (tests/cases/hydrostatic_merge.yaml); then continued from its checkpoint
+# with the zone moved out of the tank and merging on, to 1.5 s (--set: the
+# zone and the end are what the restart changes): every group of four
 # merges back (the original 1600 particles, each with its own id), and the
 # largest speed stays below 1% of sqrt(g H) at every diagnostics row after
 # the restart (measured: 0.57% in the 0.1 s after the merge, 0.20% after it;
@@ -13,11 +14,9 @@ bin=$1
 src=$2
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-common=(--quiet --set refinement.mode=dynamic --set refinement.criterion=zone --set refinement.merge.enabled=true
-        --set output.diagnostics_every=10 --set output.snapshot_every=0.25)
-"$bin" run "$src/cases/hydrostatic.yaml" "${common[@]}" --out "$out" --set time.end=0.5 \
-  --set "refinement.zones=[{lower: [0.1666667, 0], upper: [0.3333333, 0.5]}]"
-"$bin" run "$src/cases/hydrostatic.yaml" "${common[@]}" --out "$out" --set time.end=1.5 \
+case_file=$src/tests/cases/hydrostatic_merge.yaml
+"$bin" run "$case_file" --quiet --out "$out"
+"$bin" run "$case_file" --quiet --out "$out" --set time.end=1.5 \
   --set "refinement.zones=[{lower: [2, 2], upper: [3, 3]}]" --restart latest
 /usr/bin/python3 - "$out" <<'PY'
 import json, sys

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Open sides let particles go: the dam break in a tank cut short at x = 40 m
-with an open right side. Particles that cross x = 40 are removed and counted;
+with an open right side (tests/cases/dambreak_open_outflow.yaml). Particles
+that cross x = 40 are removed and counted;
 checks, for every diagnostics row, particles + particles_left = initial count
 and mass + mass_left = initial mass to round-off (1e-12 relative), and that
 run.json agrees and some particles did leave.
@@ -12,9 +13,8 @@ import csv, json, os, subprocess, sys, tempfile
 binary, src, np_ = sys.argv[1], sys.argv[2], sys.argv[3]
 with tempfile.TemporaryDirectory() as tmp:
     out = os.path.join(tmp, "open")
-    cmd = ["mpirun", "--oversubscribe", "-np", np_, binary, "run", os.path.join(src, "cases/dambreak.yaml"),
-           "--quiet", "--out", out, "--set", "tank.boundaries.x_max=open", "--set", "tank.upper=[40,60]",
-           "--set", "time.end=2.5", "--set", "output.snapshot_every=0", "--set", "output.diagnostics_every=20"]
+    cmd = ["mpirun", "--oversubscribe", "-np", np_, binary, "run",
+           os.path.join(src, "tests/cases/dambreak_open_outflow.yaml"), "--quiet", "--out", out]
     r = subprocess.run(cmd, timeout=300)
     if r.returncode != 0:
         sys.exit(f"FAIL: exit {r.returncode}")

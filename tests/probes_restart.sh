@@ -5,7 +5,8 @@
 #   bash tests/probes_restart.sh SPLITSPH_BINARY SOURCE_DIR
 #
 # 1. the tank at rest on 1 rank to t = 0.04 s, a checkpoint every 0.02 s,
-#    point probes every 3 steps: the reference points.csv;
+#    point probes every 3 steps (tests/cases/hydrostatic_probes_restart.yaml):
+#    the reference points.csv;
 # 2. the same folder restarted on 2 ranks from checkpoint_000001.h5 (step
 #    196, t = 0.02004 s, mid-run; checkpoint_000000.h5 is the one after
 #    step 1): the rows written after it are dropped and
@@ -27,10 +28,7 @@ TMP=$(mktemp -d "${TMPDIR:-/tmp}/probes_restart.XXXXXX") || exit 2
 trap 'rm -rf "$TMP"' EXIT
 LIMIT=120
 
-ARGS=(run "$SRC/cases/hydrostatic.yaml" --quiet --out "$TMP/run"
-      --set time.end=0.04 --set output.snapshot_every=0 --set output.checkpoint_every=0.02 --set output.checkpoint_keep=10
-      --set output.probes.every=3
-      --set "output.probes.points=[{name: mid, position: [0.25, 0.25]}, {name: floor, position: [0.1, 0]}, {name: corner, position: [0.5, 0]}]")
+ARGS=(run "$SRC/tests/cases/hydrostatic_probes_restart.yaml" --quiet --out "$TMP/run")
 
 timeout $LIMIT mpirun --oversubscribe -np 1 "$BIN" "${ARGS[@]}" || { echo "FAIL: first run exited $?"; exit 1; }
 cp "$TMP/run/probes/points.csv" "$TMP/reference.csv"

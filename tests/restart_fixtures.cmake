@@ -22,14 +22,13 @@ set(SPLITSPH_RESTART_DIR ${CMAKE_CURRENT_BINARY_DIR}/restart)
 set(SPLITSPH_RESTART_IGNORED_ATTRS ranks_written refine_seconds rebalance_seconds rebalances particles_moved_by_rebalance
     checkpoint_index last_rebalance_imbalance_before last_rebalance_imbalance_after last_rebalance_seconds
     last_rebalance_moved merge_seconds)
-set(SPLITSPH_RESTART_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set refinement.mode=dynamic
-    --set output.snapshot_every=0 --set output.diagnostics_every=50)
 
-# restart_series(PREFIX ARGS_VAR FIRST_STEPS TOTAL_STEPS PAIRS...): the tests
+# restart_series(PREFIX CASE FIRST_STEPS TOTAL_STEPS PAIRS...): the tests
 # PREFIX_reference, PREFIX_first_A_B, PREFIX_continue_A_B, PREFIX_identical_A_B
-# of the run ${ARGS_VAR}, stopped at FIRST_STEPS and continued to TOTAL_STEPS.
-function(restart_series prefix args_var first total)
-  set(args ${${args_var}})
+# of the case file CASE, stopped at FIRST_STEPS and continued to TOTAL_STEPS
+# (--set time.max_steps: the one thing varied).
+function(restart_series prefix case first total)
+  set(args run ${case} --quiet)
   set(root ${SPLITSPH_RESTART_DIR}/${prefix})
   add_test(NAME ${prefix}_reference
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 1 --oversubscribe $<TARGET_FILE:splitsph>
@@ -63,20 +62,12 @@ function(restart_series prefix args_var first total)
   endforeach()
 endfunction()
 
-restart_series(restart SPLITSPH_RESTART_ARGS 1000 2000 1_1 2_2 2_3 4_1)
+restart_series(restart ${SPLITSPH_TEST_CASES}/dambreak_dynamic_restart.yaml 1000 2000 1_1 2_2 2_3 4_1)
 
-# With merging active on both sides of the restart (the merge case of
-# tests/CMakeLists.txt: 35 merges before step 1000, about 100 after it, the
-# calm counters carried by the checkpoint).
-set(SPLITSPH_RESTART_MERGE_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml --quiet --set refinement.mode=dynamic
-    --set refinement.criterion=zone --set "refinement.zones=[{lower: [10, 0], upper: [25, 25]}]"
-    --set refinement.merge.enabled=true --set refinement.merge.min_steps=50 --set output.snapshot_every=0
-    --set output.diagnostics_every=50)
-restart_series(restart_merge SPLITSPH_RESTART_MERGE_ARGS 1000 2000 2_3 4_1)
+# With merging active on both sides of the restart (35 merges before step
+# 1000, about 100 after it, the calm counters carried by the checkpoint).
+restart_series(restart_merge ${SPLITSPH_TEST_CASES}/dambreak_merge_restart.yaml 1000 2000 2_3 4_1)
 
 # In 3D: the 3D dam break with dynamic refinement (about 110 splits before
 # step 400 and 240 after it, rebalances on both sides).
-set(SPLITSPH_RESTART_3D_ARGS run ${CMAKE_SOURCE_DIR}/cases/dambreak_3d.yaml --quiet --set resolution.dx=1.666667
-    --set refinement.mode=dynamic --set refinement.velocity_threshold=7 --set output.snapshot_every=0
-    --set output.diagnostics_every=50)
-restart_series(restart3d SPLITSPH_RESTART_3D_ARGS 400 800 2_3 4_1)
+restart_series(restart3d ${SPLITSPH_TEST_CASES}/dambreak_3d_dynamic_restart.yaml 400 800 2_3 4_1)
