@@ -1,14 +1,82 @@
-# Unit tests: one file per module. MPI tests are registered per rank count
-# (name_npN) with PROCESSORS set, so `ctest -j` does not oversubscribe; the
-# Open MPI variables for running as root and --oversubscribe are set here, so
-# nobody has to remember them. Scenarios are case files (tests/cases/, the
-# shipped ones in cases/); --set is left where a test is about --set or varies
-# one thing on purpose.
+# Tiers. Every test carries at most one tier label, and a CMake test preset
+# (CMakePresets.json) runs each tier:
+#   unit   GoogleTest executables, serial or under mpirun: splitsph_test()
+#          labels them (not those labelled slow). ctest --preset unit, under a
+#          minute on 2 cores.
+#   quick  short MPI and whole-program runs: what a developer runs before every
+#          commit; ctest --preset quick runs unit and quick, under 5 minutes on
+#          2 cores. A test joins it by LABELS quick or splitsph_quick(TEST...),
+#          and so does every test that sets up a fixture it needs (checked when
+#          configuring).
+#   (none) the rest, slow ones included: only ctest --preset full (everything;
+#          what scripts/test.sh and CI run).
+# Other labels filter across the tiers: mpi (under mpirun), system (the whole
+# program), restart, reference (tests/reference: stored results), slow.
+# Scenarios are case files (tests/cases/, the shipped ones in cases/); --set
+# is left where a test is about --set or varies one thing on purpose.
+#
+# MPI tests are registered per rank count (name_npN) with PROCESSORS set, so
+# `ctest -j` does not oversubscribe; the Open MPI variables for running as
+# root and --oversubscribe are set here, so nobody has to remember them.
 set(SPLITSPH_MPIEXEC_ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1)
 set(SPLITSPH_TEST_CASES ${CMAKE_CURRENT_SOURCE_DIR}/cases)
 
+# splitsph_quick(TEST...): puts the tests in the quick tier.
+function(splitsph_quick)
+  set_property(TEST ${ARGN} APPEND PROPERTY LABELS quick)
+endfunction()
+
+# Run once every test of this folder is declared (cmake_language DEFER): each
+# test has at most one tier label, no slow test is in a tier, and the tests
+# that set up a tier's fixtures are in that tier or below (unit < quick), so
+# that `ctest --preset quick` lists what it runs.
+function(splitsph_check_tiers)
+  get_property(tests DIRECTORY PROPERTY TESTS)
+  foreach(t ${tests})
+    get_test_property(${t} FIXTURES_SETUP fixtures)
+    if(NOT fixtures)
+      continue()
+    endif()
+    foreach(f ${fixtures})
+      set_property(DIRECTORY APPEND PROPERTY SPLITSPH_SETUP_${f} ${t})
+    endforeach()
+  endforeach()
+  foreach(t ${tests})
+    get_test_property(${t} LABELS labels)
+    set(tiers ${labels})
+    list(FILTER tiers INCLUDE REGEX "^(unit|quick)$")
+    list(LENGTH tiers n)
+    if(n GREATER 1)
+      message(FATAL_ERROR "test ${t}: more than one tier label (${tiers}); see the top of tests/CMakeLists.txt")
+    endif()
+    if(n EQUAL 1 AND "slow" IN_LIST labels)
+      message(FATAL_ERROR "test ${t}: labelled slow and in the ${tiers} tier")
+    endif()
+    if(n EQUAL 0)
+      continue()
+    endif()
+    get_test_property(${t} FIXTURES_REQUIRED needed)
+    if(NOT needed)
+      continue()
+    endif()
+    foreach(f ${needed})
+      get_property(setups DIRECTORY PROPERTY SPLITSPH_SETUP_${f})
+      foreach(s ${setups})
+        get_test_property(${s} LABELS setup_labels)
+        if(NOT "unit" IN_LIST setup_labels AND (tiers STREQUAL "unit" OR NOT "quick" IN_LIST setup_labels))
+          message(FATAL_ERROR "test ${t} (${tiers}) needs fixture ${f}, set up by ${s}, which is not in its tier")
+        endif()
+      endforeach()
+    endforeach()
+  endforeach()
+endfunction()
+cmake_language(DEFER CALL splitsph_check_tiers)
+
 function(splitsph_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;RANKS;LABELS" ${ARGN})
+  if(NOT "slow" IN_LIST T_LABELS)
+    list(APPEND T_LABELS unit)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest)
   # Tests read cases/ and data/ from the source tree.
@@ -30,7 +98,7 @@ endfunction()
 
 splitsph_test(test_kernel SOURCES test_kernel.cpp LIBS sph_core)
 splitsph_test(test_cell_list SOURCES test_cell_list.cpp LIBS sph_core)
-splitsph_test(test_config SOURCES test_config.cpp LIBS sph_core LABELS unit)
+splitsph_test(test_config SOURCES test_config.cpp LIBS sph_core)
 splitsph_test(test_kernel_error SOURCES test_kernel_error.cpp LIBS sph_core)
 splitsph_test(test_refine SOURCES test_refine.cpp LIBS sph_core)
 splitsph_test(test_merge SOURCES test_merge.cpp LIBS sph_core)
@@ -49,19 +117,19 @@ set_tests_properties(kill_during_checkpoint PROPERTIES PROCESSORS 2 ENVIRONMENT 
 add_test(NAME probes_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/probes_restart.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
 set_tests_properties(probes_restart PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "restart;system")
 add_test(NAME checkpoint_formats COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_formats.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
-set_tests_properties(checkpoint_formats PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "restart;system")
+set_tests_properties(checkpoint_formats PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "restart;system;quick")
 # No function body in src/, mpi/, io/, app/ longer than 120 lines (the
 # allowlist, with its reasons, is in the script).
 add_test(NAME function_lengths COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/function_lengths.py
          --root ${CMAKE_SOURCE_DIR})
 set_tests_properties(function_lengths PROPERTIES LABELS unit)
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
-set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS system)
+set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "system;quick")
 # cases/reference.yaml, generated from the schema (test_config checks that it
 # is), runs as a case.
 add_test(NAME reference_case_runs COMMAND $<TARGET_FILE:splitsph> run ${CMAKE_SOURCE_DIR}/cases/reference.yaml
                                           --set time.max_steps=1 --quiet --out reference_case_runs)
-set_tests_properties(reference_case_runs PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS system)
+set_tests_properties(reference_case_runs PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "system;quick")
 # No allocation per step: a malloc-counting shim around a one-rank run.
 add_library(malloc_count SHARED malloc_count.c)
 target_link_libraries(malloc_count PRIVATE ${CMAKE_DL_LIBS})
@@ -129,6 +197,9 @@ foreach(other np2 np3 np4 threads2)
   set_tests_properties(ranks_identical_points_np1_${other} PROPERTIES FIXTURES_REQUIRED "ranks_np1;ranks_${other}"
                        LABELS system)
 endforeach()
+# quick: 1 against 3 ranks and against 2 threads.
+splitsph_quick(ranks_run_np1 ranks_run_np3 ranks_run_threads2 ranks_identical_np1_np3 ranks_identical_np1_threads2
+               ranks_identical_points_np1_np3 ranks_identical_points_np1_threads2)
 
 # The same in 3D: the 3D dam break at its coarse spacing (1350 particles)
 # with dynamic refinement (8 daughters; about 350 splits and 9 rebalances in
@@ -143,6 +214,9 @@ foreach(other np2 np3 np4 threads2)
                          FIXTURES_REQUIRED "ranks3d_np1;ranks3d_${other}" LABELS system)
   endforeach()
 endforeach()
+# quick: 1 against 2 ranks.
+splitsph_quick(ranks3d_run_np1 ranks3d_run_np2 ranks3d_identical_np1_np2 ranks3d_identical_points_np1_np2
+               ranks3d_identical_water_height_np1_np2)
 add_test(NAME tools_3d COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools_3d.sh ${CMAKE_SOURCE_DIR}
                                ${CMAKE_CURRENT_BINARY_DIR}/ranks3d/np1)
 set_tests_properties(tools_3d PROPERTIES FIXTURES_REQUIRED ranks3d_np1 LABELS system)
@@ -168,7 +242,7 @@ foreach(c ${SPLITSPH_FAILURE_CASES})
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/failure_exits.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR}
                    ${mode} ${np})
   set_tests_properties(failure_${mode}_np${np} PROPERTIES PROCESSORS ${np} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                       TIMEOUT 200 LABELS "mpi;system")
+                       TIMEOUT 200 LABELS "mpi;system;quick")
 endforeach()
 
 # Open sides let particles go: removed, counted, their mass booked.
@@ -198,7 +272,7 @@ foreach(np 2 3)
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe
                    $<TARGET_FILE:test_decomposition>)
   set_tests_properties(test_decomposition_chunked_np${np} PROPERTIES PROCESSORS ${np}
-                       ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV};SPLITSPH_MAX_MESSAGE_BYTES=200" LABELS mpi)
+                       ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV};SPLITSPH_MAX_MESSAGE_BYTES=200" LABELS "mpi;unit")
 endforeach()
 add_test(NAME ranks_run_np3_chunked
          COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 3 --oversubscribe $<TARGET_FILE:splitsph>
@@ -286,6 +360,8 @@ add_test(NAME merge_level2_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURC
                                           ${CMAKE_CURRENT_BINARY_DIR}/merge_level2/np3)
 set_tests_properties(merge_level2_counts PROPERTIES FIXTURES_REQUIRED "merge_level2_np1;merge_level2_np3"
                      LABELS system)
+# quick: merging, two levels, 1 against 3 ranks.
+splitsph_quick(merge_level2_run_np1 merge_level2_run_np3 merge_level2_identical_np1_np3 merge_level2_counts)
 
 # The tank at rest with its middle third refined, for 146,711 steps (README
 # "Hard cases"); at least 3000 particles at the end: the zone was split.

@@ -63,6 +63,8 @@ function(restart_series prefix case first total)
 endfunction()
 
 restart_series(restart ${SPLITSPH_TEST_CASES}/dambreak_dynamic_restart.yaml 1000 2000 1_1 2_2 2_3 4_1)
+# quick: one restart across rank counts.
+splitsph_quick(restart_reference restart_first_2_3 restart_continue_2_3 restart_identical_2_3)
 
 # With merging active on both sides of the restart (35 merges before step
 # 1000, about 100 after it, the calm counters carried by the checkpoint).
