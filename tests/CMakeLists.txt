@@ -363,6 +363,39 @@ set_tests_properties(merge_level2_counts PROPERTIES FIXTURES_REQUIRED "merge_lev
 # quick: merging, two levels, 1 against 3 ranks.
 splitsph_quick(merge_level2_run_np1 merge_level2_run_np3 merge_level2_identical_np1_np3 merge_level2_counts)
 
+# Stored references (tests/reference/README.md): five short runs against the
+# diagnostics and probe series and the final state's statistics stored in
+# the repository, with a tolerance per quantity (tools/reference.py check),
+# so that a change of physics that is the same on every rank count fails
+# too. Three read the 1-rank run of a series above (the same case file); the
+# plain and the impact dam break have runs of their own.
+function(reference_run name case)
+  add_test(NAME reference_run_${name}
+           COMMAND $<TARGET_FILE:splitsph> run ${case} --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/reference/${name})
+  set_tests_properties(reference_run_${name} PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                       FIXTURES_SETUP reference_${name} LABELS "system;reference;quick")
+endfunction()
+function(reference_check name run_dir fixture)
+  add_test(NAME reference_${name} COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/reference.py check ${run_dir}
+                                          ${CMAKE_CURRENT_SOURCE_DIR}/reference/${name})
+  set_tests_properties(reference_${name} PROPERTIES FIXTURES_REQUIRED ${fixture} LABELS "system;reference;quick")
+endfunction()
+reference_run(dambreak ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml)
+reference_run(dambreak_impact ${SPLITSPH_TEST_CASES}/dambreak_impact_short.yaml)
+reference_check(dambreak ${CMAKE_CURRENT_BINARY_DIR}/reference/dambreak reference_dambreak)
+reference_check(dambreak_impact ${CMAKE_CURRENT_BINARY_DIR}/reference/dambreak_impact reference_dambreak_impact)
+reference_check(dambreak_dynamic ${CMAKE_CURRENT_BINARY_DIR}/ranks/np1 ranks_np1)
+reference_check(drop_splash_merge ${CMAKE_CURRENT_BINARY_DIR}/merge_level2/np1 merge_level2_np1)
+reference_check(dambreak_3d ${CMAKE_CURRENT_BINARY_DIR}/ranks3d/np1 ranks3d_np1)
+# The check can fail: the impact run changed in one quantity at a time (a
+# diagnostics column, a probe column, the final velocities, a run.json
+# counter) fails on that quantity; another case is refused.
+add_test(NAME reference_detects COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reference_detects.py
+                                        ${CMAKE_CURRENT_BINARY_DIR}/reference/dambreak_impact
+                                        ${CMAKE_CURRENT_SOURCE_DIR}/reference/dambreak_impact)
+set_tests_properties(reference_detects PROPERTIES FIXTURES_REQUIRED reference_dambreak_impact
+                     LABELS "system;reference;quick")
+
 # The tank at rest with its middle third refined, for 146,711 steps (README
 # "Hard cases"); at least 3000 particles at the end: the zone was split.
 add_test(NAME tank_at_rest_long COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tank_at_rest.sh $<TARGET_FILE:splitsph>
