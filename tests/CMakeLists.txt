@@ -113,9 +113,10 @@ splitsph_test(test_decomposition SOURCES test_decomposition.cpp mpi_main.cpp LIB
 include(${CMAKE_CURRENT_SOURCE_DIR}/restart_fixtures.cmake)
 add_test(NAME kill_during_checkpoint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_during_checkpoint.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
 set_tests_properties(kill_during_checkpoint PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                     LABELS system)
+                     LABELS "system;quick")
 add_test(NAME probes_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/probes_restart.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
-set_tests_properties(probes_restart PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "restart;system")
+set_tests_properties(probes_restart PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                     LABELS "restart;system;quick")
 add_test(NAME checkpoint_formats COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_formats.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
 set_tests_properties(checkpoint_formats PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "restart;system;quick")
 # No function body in src/, mpi/, io/, app/ longer than 120 lines (the
@@ -135,12 +136,13 @@ add_library(malloc_count SHARED malloc_count.c)
 target_link_libraries(malloc_count PRIVATE ${CMAKE_DL_LIBS})
 add_test(NAME alloc_per_step COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/alloc_per_step.sh $<TARGET_FILE:splitsph>
                                      ${CMAKE_SOURCE_DIR} $<TARGET_FILE:malloc_count>)
-set_tests_properties(alloc_per_step PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS system)
+set_tests_properties(alloc_per_step PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "system;quick")
 
 # More threads than a rank's cores: one warning naming the binding to use.
 add_test(NAME threads_binding COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threads_binding.sh $<TARGET_FILE:splitsph>
                                       ${CMAKE_SOURCE_DIR})
-set_tests_properties(threads_binding PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS system)
+set_tests_properties(threads_binding PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+                     LABELS "system;quick")
 splitsph_test(test_probes SOURCES test_probes.cpp LIBS sph_core)
 splitsph_test(test_probes_tank SOURCES test_probes_tank.cpp mpi_main.cpp LIBS sph_app RANKS 1 2 LABELS slow)
 splitsph_test(test_physics SOURCES test_physics.cpp mpi_main.cpp LIBS sph_app RANKS 1 2 LABELS slow)
@@ -249,7 +251,7 @@ endforeach()
 add_test(NAME open_outflow_np2 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/open_outflow.py
                                        $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR} 2)
 set_tests_properties(open_outflow_np2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                     LABELS "mpi;system")
+                     LABELS "mpi;system;quick")
 
 # Balanced without refinement: the default periodic imbalance check keeps the
 # dam break's 95th-percentile imbalance <= 1.15 on 2 ranks (900 particles; and
@@ -257,7 +259,7 @@ set_tests_properties(open_outflow_np2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPL
 add_test(NAME imbalance_900_np2 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/imbalance_p95.py
                                         $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR}/cases/dambreak.yaml 2 1.15)
 set_tests_properties(imbalance_900_np2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
-                     LABELS "mpi;system")
+                     LABELS "mpi;system;quick")
 add_test(NAME imbalance_14400_np2 COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/imbalance_p95.py
                                           $<TARGET_FILE:splitsph> ${SPLITSPH_TEST_CASES}/dambreak_14400.yaml 2 1.15)
 set_tests_properties(imbalance_14400_np2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
