@@ -368,7 +368,11 @@ def compare(run_dir, ref_dir):
     comp = Comparison()
     for rel in series_files(ref_dir):
         compare_series(comp, tol, ref_dir, run_dir, rel)
-    compare_state(comp, tol, ref_final["state"], state_statistics(last_snapshot(run_dir)))
+    state = state_statistics(last_snapshot(run_dir))
+    if state["step"] != run["steps"]:
+        fail(f"{run_dir}: the last snapshot, {state['snapshot']}, is of step {state['step']}, the run ended at "
+             f"step {run['steps']} (a folder with an older run's snapshots?)")
+    compare_state(comp, tol, ref_final["state"], state)
     compare_run(comp, tol, ref_final["run"], run)
     return comp
 
@@ -379,10 +383,14 @@ def report(comp, label, show=25):
     print(f"{label}: {len(comp.items)} quantities, {len(fails)} outside tolerance")
     for g, (r, q) in sorted(worst.items()):
         print(f"  {g:<14} largest |diff| / tolerance {r:.3g}  ({q})")
-    for r, g, q, detail in sorted(fails, key=lambda i: -i[0] if not math.isnan(i[0]) else -math.inf)[:show]:
+    # The relative ones first, largest first (by how much), then the counts that differ.
+    rel = sorted((i for i in fails if math.isfinite(i[0])), key=lambda i: -i[0])
+    counts = [i for i in fails if not math.isfinite(i[0])]
+    shown = rel[:show] + counts[:max(show - len(rel[:show]), 5)]
+    for r, g, q, detail in shown:
         print(f"  FAIL {q}: {r:.3g} x tolerance; {detail}")
-    if len(fails) > show:
-        print(f"  ... and {len(fails) - show} more")
+    if len(fails) > len(shown):
+        print(f"  ... and {len(fails) - len(shown)} more")
     return not fails
 
 
