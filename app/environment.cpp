@@ -73,7 +73,7 @@ void warn_if_threads_share_cores(const mpi::Comm& comm, int threads) {
                "splitsph: warning: %llu of %d rank(s) run %d threads on fewer cores (as few as %.0f in the "
                "affinity mask): the threads share cores. Bind each rank to %d cores: mpirun --map-by "
                "slot:PE=%d --bind-to core (or --bind-to none); Slurm: srun --cpus-per-task=%d "
-               "--cpu-bind=cores (README, \"Threads and binding\")\n",
+               "--cpu-bind=cores (docs/hpc.md, \"Threads and binding\")\n",
                static_cast<unsigned long long>(affected), comm.size(), threads, fewest, threads, threads,
                threads);
 }

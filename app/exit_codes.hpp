@@ -1,4 +1,4 @@
-// Exit codes of `splitsph run` (README "Exit codes and failures").
+// Exit codes of `splitsph run` (docs/user-guide.md, "Exit codes and failures").
 #pragma once
 
 namespace sph::app {

@@ -1,4 +1,4 @@
-// splitsph: command line (DESIGN.md "Interfaces the outside relies on").
+// splitsph: command line (docs/user-guide.md, "The command line").
 //   splitsph run CASE.yaml [--out DIR] [--set key.path=value ...] [--threads N]
 //   splitsph kernel-error [--h-over-dx X] [--step S] [--dimension 2|3] [--out DIR]
 //   splitsph keys [--reference FILE] [--markdown FILE]

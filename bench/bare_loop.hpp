@@ -26,7 +26,7 @@ struct Result {
 /// Runs `steps` steps of an n x n column at spacing dx. With simd, the pair
 /// loop compacts each particle's neighbours into buffers and runs one
 /// `omp simd` loop over them (gathers of the neighbours' fields): the
-/// vectorised variant issue 11 asked to weigh (README "Performance").
+/// vectorised variant weighed in docs/performance.md, "The bare loop".
 Result run(int n, double dx, int steps, bool simd = false);
 /// The same in 3D on an n x n x n column (bench/bare_loop_3d.cpp).
 Result run3d(int n, double dx, int steps, bool simd = false);

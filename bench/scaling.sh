@@ -32,7 +32,7 @@
 #   --launcher "srun -n {np} --cpu-bind=cores"  (jobscripts/slurm_scaling.sh)
 #   --launcher "mpirun -np {np} --bind-to core" (jobscripts/pbs_scaling.sh)
 # Writes OUT/scaling_MODE.csv and OUT/scaling_MODE.png; timings only mean
-# something up to the cores there are (README "Distributed runs").
+# something up to the cores there are (docs/hpc.md, "Scaling studies").
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 mode="" dim=2 ranks="1 2" refine=both dx="" steps=30 threads=1 repeat=3

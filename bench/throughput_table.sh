@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's throughput table (issue 11), measured in one session with the
+# The throughput table of docs/performance.md, measured in one session with the
 # variants interleaved round by round (the host is shared and noisy: medians
 # of rounds, ratios within the session):
 #   bench/throughput_table.sh [BUILD_DIR] [ROUNDS]

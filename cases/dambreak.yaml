@@ -1,4 +1,4 @@
-# The paper's breaking dam (Reyes Lopez & Roose, sec. 4.0.1; METHOD.md):
+# The paper's breaking dam (Reyes Lopez & Roose, sec. 4.0.1; docs/validation/dambreak.md):
 # a 25 m square column of water at rest against the left wall of a long tank;
 # the gate on its right is gone at t = 0. Surge front against Martin & Moyce.
 #
@@ -18,8 +18,8 @@ fluid:
   gamma: 7
   mach: 0.1                 # c0 = sqrt(2 g H0) / 0.1 = 221.5 m/s
   initial_pressure: hydrostatic
-  negative_pressure: clamp  # no tension: see README "Boundary treatment" (measured: 501 -> 18 wall reflections)
-  # Blow-up bound (README "Exit codes and failures"): without tension a
+  negative_pressure: clamp  # no tension: see docs/method.md, "Tension at the free surface" (measured: 501 -> 18 wall reflections)
+  # Blow-up bound (docs/user-guide.md, "Exit codes and failures"): without tension a
   # stretched particle's density falls freely; at 14,400 particles one at the
   # left wall's run-up reaches 0.5 rho0 (the default bound) at t = 2.25 s.
   density_min: 100

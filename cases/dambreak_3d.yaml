@@ -20,7 +20,7 @@ fluid:
   gamma: 7
   mach: 0.1                 # c0 = sqrt(2 g H0) / 0.1 = 221.5 m/s
   initial_pressure: hydrostatic
-  negative_pressure: clamp  # as in 2D (README "Boundary treatment")
+  negative_pressure: clamp  # as in 2D (docs/method.md, "Tension at the free surface")
   density_min: 100          # as in 2D
 resolution:
   dx: 0.833334
@@ -38,7 +38,7 @@ blocks:
 refinement:
   mode: none
   velocity_threshold: 10
-  epsilon: 0.55             # the (eps, alpha) the rule selects in 3D too (README, "kernel-gradient error map")
+  epsilon: 0.55             # the (eps, alpha) the rule selects in 3D too (docs/method.md, "The kernel-gradient error map")
   alpha: 0.7
 output:
   snapshot_every: 0.5

@@ -3,7 +3,7 @@
 # the left wall of a tank 5.366 H long. The front hits the right wall at
 # t sqrt(g/H) ~ 2.4, runs up it, overturns and falls back (t sqrt(g/H) ~ 6).
 # Compared with Buchner's (H = 0.6 m) and Lobovsky's (H = 0.3 m) experiments
-# in data/ (tools/plot_impact.py; README "Hard cases").
+# in data/ (tools/plot_impact.py; docs/validation/dambreak_impact.md).
 #
 # Every length below is in units of H = length_scale metres (0.6 m here), so
 # one key rescales the whole scene, probes included:

@@ -1,4 +1,4 @@
-# The paper's drop splash (Reyes Lopez & Roose, sec. 4.1; METHOD.md): a 10 m
+# The paper's drop splash (Reyes Lopez & Roose, sec. 4.1; docs/validation/drop_splash.md): a 10 m
 # deep layer of water at rest in a 25 m wide container (x measured from its
 # centre) and a drop of radius 2 m centred at (0, 13.3) m falling at 2 m/s.
 # Measured: the water height H(t) at the centre (and at x = 4 and 8 m).

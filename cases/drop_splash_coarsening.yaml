@@ -1,4 +1,4 @@
-# Split and merge, two levels deep (README "Coarsening"): the paper's drop
+# Split and merge, two levels deep (docs/validation/drop_splash_coarsening.md): the paper's drop
 # splash (cases/drop_splash.yaml) with dynamic refinement to level 2 where
 # |v| > 1.5 m/s and merging where |v| < 0.75 m/s, run until the waves settle.
 # Measured (1 rank): 442 splits, 427 merges (60 of orphans), 1390 particles

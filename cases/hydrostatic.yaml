@@ -15,7 +15,7 @@ resolution:
   dx: 0.0125                # 40 x 40 = 1600 particles
   h_over_dx: 1.3
 viscosity:
-  alpha: 0.5                # at 0.1 the no-slip tank goes unstable after ~1.2 s (README, "Known limitations")
+  alpha: 0.5                # at 0.1 the no-slip tank goes unstable after ~1.2 s (docs/validation/hydrostatic.md, "The lattice instability")
 time:
   end: 2.0
   cfl: 0.2

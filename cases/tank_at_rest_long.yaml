@@ -7,7 +7,7 @@
 # every particle below the three surface layers has |p - rho0 g (H - y)|
 # <= 2% of rho0 g H (tools/check_hydrostatic.py; ctest tank_at_rest_long,
 # label slow): measured 0.50% of sqrt(g H) and 0.43%. What each option
-# below does and what it takes (README "Hard cases"): the kernel-gradient
+# below does and what it takes (docs/validation/tank_at_rest_long.md): the kernel-gradient
 # correction and its surface form, the tangential and interface-weakened
 # shift with its density correction, the linear daughter density, the
 # daughters on the half-spacing lattice (epsilon = 0.5). The interface

@@ -20,7 +20,7 @@
 
 namespace sph::io {
 
-/// Group of the particle datasets in snapshots (DESIGN.md: /particles/...).
+/// Group of the particle datasets in snapshots (docs/user-guide.md, "Output files": /particles/...).
 inline constexpr std::string_view kParticlesGroup = "particles";
 
 /// One field's dataset: name, components (1 or Dim), element type.

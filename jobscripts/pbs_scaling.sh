@@ -26,7 +26,7 @@ OUT=${OUT:-out/scaling}
 export OMP_PROC_BIND=close OMP_PLACES=cores
 
 cd "$PBS_O_WORKDIR"
-# Each rank bound to its THREADS cores (README, "Threads and binding").
+# Each rank bound to its THREADS cores (docs/hpc.md, "Threads and binding").
 bash bench/scaling.sh --mode "$MODE" --dimension "$DIMENSION" --ranks "$RANKS" --refine "$REFINE" ${DX:+--dx "$DX"} --steps "$STEPS" \
   --threads "$THREADS" --out "$OUT" \
   --launcher "mpirun -np {np} --map-by slot:PE=$THREADS --bind-to core -x OMP_NUM_THREADS -x OMP_PROC_BIND -x OMP_PLACES"

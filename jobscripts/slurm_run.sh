@@ -30,7 +30,7 @@ cd "$SLURM_SUBMIT_DIR"
 RESTART=()
 ls "$OUT"/checkpoints/checkpoint_*.h5 >/dev/null 2>&1 && RESTART=(--restart latest)
 
-# Each rank bound to its THREADS cores (README, "Threads and binding").
+# Each rank bound to its THREADS cores (docs/hpc.md, "Threads and binding").
 srun -n "$NP" --cpus-per-task="$THREADS" --cpu-bind=cores "$SPLITSPH" run "$CASE" --out "$OUT" \
   --threads "$THREADS" "${SETS[@]}" "${RESTART[@]}"
 rc=$?

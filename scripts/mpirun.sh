@@ -4,7 +4,7 @@
 #   scripts/mpirun.sh -np 4 build/splitsph run cases/dambreak.yaml
 # With `--threads N` (N > 1) in the command and no binding option given, the
 # ranks are not bound (--bind-to none): Open MPI would bind each to one core
-# and the threads would share it (README, "Threads and binding").
+# and the threads would share it (docs/hpc.md, "Threads and binding").
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 bind=()
 prev=""

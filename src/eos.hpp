@@ -1,9 +1,9 @@
-// Tait equation of state (Monaghan 1994; METHOD.md):
+// Tait equation of state (Monaghan 1994; docs/method.md, "Equation of state"):
 //   p = B ((rho/rho0)^gamma - 1),  B = c0^2 rho0 / gamma,
 //   c(rho) = sqrt(dp/drho) = c0 (rho/rho0)^((gamma-1)/2).
 // Optionally clamped at p >= p_min (fluid.negative_pressure: clamp, p_min =
 // 0): no tension, which keeps a spreading free-surface front from pulling
-// itself through a wall (see README, "Boundary treatment").
+// itself through a wall (docs/method.md, "Tension at the free surface").
 #pragma once
 
 #include <algorithm>

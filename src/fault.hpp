@@ -1,4 +1,4 @@
-// Fault injection for tests (README "Exit codes and failures"): the
+// Fault injection for tests (docs/user-guide.md, "Environment variables"): the
 // environment variable SPLITSPH_FAULT holds a comma-separated list of
 //   nan:STEP:RANK    before step STEP (steps count from 1), rank RANK sets
 //                    the velocity of its first owned particle to NaN: the

@@ -3,7 +3,7 @@
 //   W(r, h) = sigma_d / h^d * { 1 - 1.5 q^2 + 0.75 q^3        0 <= q < 1
 //                              { 0.25 (2 - q)^3               1 <= q < 2
 //                              { 0                            q >= 2,   q = r / h
-//   sigma_1 = 2/3, sigma_2 = 10/(7 pi), sigma_3 = 1/pi   (METHOD.md).
+//   sigma_1 = 2/3, sigma_2 = 10/(7 pi), sigma_3 = 1/pi   (docs/method.md, "Kernel").
 //
 // grad_i W(x_i - x_j, h) = (x_i - x_j) * F(r, h), with F = (1/r) dW/dr, which
 // is finite at r = 0, so pair loops never divide by r.

@@ -37,7 +37,7 @@ enum FieldUse : unsigned {
 };
 
 struct FieldInfo {
-  std::string_view name;  ///< HDF5 dataset name (DESIGN.md)
+  std::string_view name;  ///< HDF5 dataset name (docs/user-guide.md, "Output files")
   unsigned uses;          ///< FieldUse bit set
   int components;         ///< 1 or Dim
 };

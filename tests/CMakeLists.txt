@@ -325,7 +325,7 @@ set_tests_properties(merge_counts PROPERTIES FIXTURES_REQUIRED "merge_np1;merge_
 # Three levels (slow, ~30 s a run): the drop splash with max_level 3 (4,700
 # particles at the peak, levels 0-3 side by side) to t = 1.8 s, 890 merges;
 # 1 and 2 ranks bitwise. The density bound is lowered as in the dam break
-# (README "Coarsening": a level-3 spray particle reaches 0.5 rho0).
+# (docs/method.md, "Coarsening": a level-3 spray particle reaches 0.5 rho0).
 invariance_series(merge_level3 ${SPLITSPH_TEST_CASES}/drop_splash_level3.yaml ";slow" np1 np2)
 add_test(NAME merge_level3_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/merge_checks.py 500
                                           ${CMAKE_CURRENT_BINARY_DIR}/merge_level3/np1
@@ -398,14 +398,14 @@ add_test(NAME reference_detects COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_
 set_tests_properties(reference_detects PROPERTIES FIXTURES_REQUIRED reference_dambreak_impact
                      LABELS "system;reference;quick")
 
-# The tank at rest with its middle third refined, for 146,711 steps (README
+# The tank at rest with its middle third refined, for 146,711 steps (docs/validation/tank_at_rest_long.md
 # "Hard cases"); at least 3000 particles at the end: the zone was split.
 add_test(NAME tank_at_rest_long COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tank_at_rest.sh $<TARGET_FILE:splitsph>
                                         ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/cases/tank_at_rest_long.yaml 100000 3000)
 set_tests_properties(tank_at_rest_long PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "slow;system")
 
 # tools/paper_report end to end (22 short runs of the paper's variants and
-# the report, about 85 s on 2 cores): the README's speed-against-error report
+# the report, about 85 s on 2 cores): the speed-against-error report of docs/validation/paper_variants.md
 # keeps running. The tool exits non-zero when a run, a figure or the report
 # could not be made.
 add_test(NAME paper_report COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/paper_report

@@ -1,5 +1,5 @@
 #!/bin/bash
-# One error discipline (README "Exit codes and failures"): a failure on one
+# One error discipline (docs/user-guide.md, "Exit codes and failures"): a failure on one
 # rank ends every rank within seconds with the cause's exit code, and a
 # stopped run is restartable.
 #

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A tank at rest against the criteria of issue 8: after 0.5 s the largest
+# A tank at rest against the criteria of docs/validation/hydrostatic.md: after 0.5 s the largest
 # speed stays below 1% of sqrt(g H) at every diagnostics row, and at the end
 # every particle below the three surface layers has |p - rho0 g (H - y)| <=
 # 2% of rho0 g H (y the last axis: z in 3D); no wall crossing; at least

@@ -152,7 +152,7 @@ TEST(CellList, EmptyAndOutsideQueries) {
 }
 
 TEST(CellList, FewCandidatesPerNeighbourAtEveryLevel) {
-  // The target of issue 11: <= 2.5 candidates tested per true neighbour for
+  // The target of docs/performance.md, "Targets": <= 2.5 candidates tested per true neighbour for
   // any mix of levels 0-3 (the old cells of 2 h_max tested 2.9 at level 0
   // and ~5.7 per daughter). Scenes: each level alone, and strips of levels
   // 0, 1, 2, 3 side by side (every level next to another).

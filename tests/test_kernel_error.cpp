@@ -77,9 +77,9 @@ TEST(KernelError, QuadratureConverges) {
 
 TEST(KernelError, AgreesWithBruteForceAndIsRotationInvariant) {
   // The plane integral does not depend on how the square is turned about the
-  // parent (METHOD.md allows a random rotation): compare the library's
-  // axis-aligned quadrant rule with an unstructured full-plane integral at
-  // 0°, 90° and an arbitrary angle.
+  // parent (the paper allows a random rotation: docs/method.md, "The paper's algorithm"): compare the
+  // library's axis-aligned quadrant rule with an unstructured full-plane integral at 0°, 90° and an arbitrary
+  // angle.
   for (const HCase c : {HCase::H0, HCase::AlphaH0}) {
     const double lib = kernel_gradient_error(0.55, 0.7, kFig1, c, {24, 6});
     for (const double theta : {0.0, 0.5 * 3.141592653589793, 0.3}) {
@@ -193,7 +193,7 @@ double brute_force_3d(double eps, double alpha, double r, HCase which, int cells
 }
 
 TEST(KernelError, CubePatternIn3D) {
-  // The 3D cube pattern (issue 12): the no-op split gives 0; the exact length
+  // The 3D cube pattern (docs/method.md, "3D"): the no-op split gives 0; the exact length
   // scaling E(eps, alpha, r) r^5 = E(eps/r, alpha, 1); the default rule
   // within 1e-5 relative of a finer one; the orthant-and-breakpoint rule
   // against a uniform rule over the whole cube (which converges slowly

@@ -150,7 +150,7 @@ TEST(Physics, HydrostaticTank) {
 
 // The paper's finer, fully refined dam break (3600 particles). Martin &
 // Moyce's front lags an idealised inviscid SPH front (gate release, bed
-// friction; METHOD.md, data/README.md): the band is "ahead of the experiment
+// friction; docs/validation/dambreak.md, data/README.md): the band is "ahead of the experiment
 // by 0 to 15%". Measured ahead by 9.7, 7.9, 6.9, 6.2% at t* = 1, 1.5, 2, 2.5.
 TEST(Physics, DamBreak3600FrontAgainstMartinMoyce) {
   sph::mpi::Comm comm;
@@ -167,7 +167,7 @@ TEST(Physics, DamBreak3600FrontAgainstMartinMoyce) {
     ts.push_back(r.time() * std::sqrt(9.81 / 25.0));
     zs.push_back(r.surge_front() / 25.0);
   }
-  // README "Boundary treatment": the wall repulsion holds every particle in
+  // docs/method.md, "Wall repulsion": the wall repulsion holds every particle in
   // front of the walls; the guard is never needed (before it: 22 crossings).
   const double crossings = crossings_before_guard(r);
   std::printf("wall crossings before the guard: %.0f in %.3g particle-steps\n", crossings,
@@ -205,7 +205,7 @@ TEST(Physics, DamBreak3600FrontAgainstMartinMoyce) {
 
 // The dam break that hits the opposite wall (cases/dambreak_impact.yaml, H =
 // 0.6 m, H/40) to t sqrt(g/H) = 8, against Lobovsky et al. (2014) and Buchner
-// (2002) (data/; README "Hard cases"). Measured: the front reaches the wall
+// (2002) (data/; docs/validation/dambreak_impact.md). Measured: the front reaches the wall
 // (P1 > 0.1 rho g H) at t* = 2.42 (experiment 2.44); the water heights at
 // x = 2.883 H and 4.542 H differ from Lobovsky's by at most 0.02 H at t* = 1.6,
 // 3, 4.5; no wall crossing. Bounds: arrival within 0.15 t* (the experiment's

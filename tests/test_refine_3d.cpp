@@ -1,4 +1,4 @@
-// Refinement and coarsening in 3D (issue 12's cube pattern; the runner is
+// Refinement and coarsening in 3D (the cube pattern of docs/method.md, "3D"; the runner is
 // still 2D): ids with 3 bits per level, the split into eight daughters at
 // the corners of a cube (aligned and randomly rotated), its conservation of
 // mass, linear and angular momentum and kinetic energy, the CSPM density,

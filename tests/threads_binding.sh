@@ -1,5 +1,5 @@
 #!/bin/bash
-# Threads and core binding (README, "Threads and binding"): a rank bound to
+# Threads and core binding (docs/hpc.md, "Threads and binding"): a rank bound to
 # fewer cores than its --threads gets one warning on stderr naming the fix;
 # scripts/mpirun.sh with --threads 2 does not bind, so no warning there; a
 # plain run without mpirun is not warned either.

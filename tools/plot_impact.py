@@ -10,7 +10,7 @@ t* = t sqrt(g/H), p* = p/(rho0 g H), h/H. Compared:
 - P4 (wall, y = 0.267 H) with Buchner (2002) P1 (H = 0.6 m, y = 0.26 H),
 - B2 (wall, y = 0.973 H) with Buchner's P2,
 - the water heights at x = 2.883 H and 4.542 H with Lobovsky's H2 and H4.
-Prints, per run and for the experiments, the table of the README's "Hard
+Prints, per run and for the experiments, the table of docs/validation/dambreak_impact.md ("Hard
 cases" section: the arrival time of the front at the wall (first t* with
 p* > 0.1 at P1), the peak p* at P1, the mean p* at P4 over t* in [3.5, 5]
 (the quasi-static run-up), the second peak at P4 (max over t* in [5.3, 7]),

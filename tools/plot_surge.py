@@ -156,7 +156,7 @@ def main():
     except OSError as e:
         fail(f"{args.output}: cannot write: {e}")
 
-    # Table (Markdown) for the README.
+    # Table (Markdown) for docs/validation/dambreak.md.
     at = np.asarray(args.at, dtype=float)
     head = "| run | " + " | ".join(f"t* = {a:g}" for a in at) + " |"
     print(head)

@@ -93,7 +93,8 @@ struct Shifting : Term<Dim> {
     if (len > cap) dr *= cap / len;
     // At a refinement interface no arrangement makes the two lattices'
     // concentration uniform: a full shift there never vanishes and drifts
-    // particles across the interface (docs/notes/).
+    // particles across the interface (docs/validation/tank_at_rest_long.md,
+    // "Where and why it differs").
     if (own.interface) dr *= p_.interface;
     ps.shift[i.i] = dr;
     // Into the half-step density the closing kick starts from: the density

@@ -1,5 +1,5 @@
 // Coarsening: four siblings merged back into their parent where the flow no
-// longer needs them (refinement.merge; METHOD.md, "Coarsening").
+// longer needs them (refinement.merge; docs/method.md, "Coarsening").
 //
 // Calm counter. At every refinement wave each owned fluid particle of dynamic
 // level >= 1 (ids::level_of(id) >= 1) is "calm" when it fails the refinement

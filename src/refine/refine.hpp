@@ -1,5 +1,5 @@
 // Dynamic particle refinement: selection of candidates and the split of a
-// parent into four daughters (Reyes López & Roose; METHOD.md, "Refinement");
+// parent into four daughters (Reyes López & Roose; docs/method.md, "Refinement");
 // in 3D eight, at the corners of a cube of side eps d_ref(k) (aligned, or
 // rotated by a uniform random rotation keyed by (seed, parent id): see
 // daughter_offsets), m/8, the same fields otherwise.
