@@ -59,6 +59,7 @@ add_library(sph_core STATIC
   src/config/schema.cpp
   src/config/case_schema.cpp
   src/case_params.cpp
+  src/physics.cpp
   src/scene.cpp
   src/version.cpp
   src/refine/kernel_error.cpp
