@@ -105,18 +105,4 @@ std::string case_keys_markdown() {
                           "or a formula is derived from the keys above it.");
 }
 
-const char* to_string(BoundaryType b) {
-  switch (b) {
-    case BoundaryType::NoSlip:
-      return "no_slip";
-    case BoundaryType::FreeSlip:
-      return "free_slip";
-    case BoundaryType::Open:
-      return "open";
-    case BoundaryType::Periodic:
-      return "periodic";
-  }
-  return "?";
-}
-
 }  // namespace sph

@@ -155,8 +155,6 @@ CaseConfig parse_case(const std::string& text, const std::string& name_for_error
 /// YAML node to JSON text (for run.json).
 std::string yaml_to_json(const YAML::Node& n, int indent = 0);
 
-const char* to_string(BoundaryType b);
-
 /// cases/reference.yaml as generated from the schema: every key with its
 /// doc text, type, unit, default and range, and example values that make it
 /// a valid case. Throws ConfigError when the schema lacks an example.
