@@ -21,6 +21,21 @@
 set(SPLITSPH_MPIEXEC_ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1)
 set(SPLITSPH_TEST_CASES ${CMAKE_CURRENT_SOURCE_DIR}/cases)
 
+# splitsph_mpi_run(VAR_PROCS VAR_ENV NP): the PROCESSORS and ENVIRONMENT of an
+# NP-rank run. Up to 4 ranks: NP processors. More ranks (the many-rank runs,
+# 8 and 16 on 2 cores): 2 processors, so that ctest runs the test alone, and
+# Open MPI's yield-when-idle, so that ranks waiting in a collective give up
+# their core instead of spinning (a 16-rank run takes seconds, not minutes).
+function(splitsph_mpi_run var_procs var_env np)
+  if(np GREATER 4)
+    set(${var_procs} 2 PARENT_SCOPE)
+    set(${var_env} "${SPLITSPH_MPIEXEC_ENV};OMPI_MCA_mpi_yield_when_idle=1" PARENT_SCOPE)
+  else()
+    set(${var_procs} ${np} PARENT_SCOPE)
+    set(${var_env} "${SPLITSPH_MPIEXEC_ENV}" PARENT_SCOPE)
+  endif()
+endfunction()
+
 # splitsph_quick(TEST...): puts the tests in the quick tier.
 function(splitsph_quick)
   set_property(TEST ${ARGN} APPEND PROPERTY LABELS quick)
@@ -159,16 +174,17 @@ function(invariance_series prefix case extra_labels)
     if(run STREQUAL "threads2")
       add_test(NAME ${prefix}_run_${run} COMMAND $<TARGET_FILE:splitsph> ${args} --threads 2 --out ${dir}/${run})
       set(procs 2)
+      set(env "${SPLITSPH_MPIEXEC_ENV}")
       set(labels "system${extra_labels}")
     else()
       string(REGEX REPLACE "^np" "" np "${run}")
       add_test(NAME ${prefix}_run_${run}
                COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe $<TARGET_FILE:splitsph>
                        ${args} --out ${dir}/${run})
-      set(procs ${np})
+      splitsph_mpi_run(procs env ${np})
       set(labels "mpi;system${extra_labels}")
     endif()
-    set_tests_properties(${prefix}_run_${run} PROPERTIES PROCESSORS ${procs} ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"
+    set_tests_properties(${prefix}_run_${run} PROPERTIES PROCESSORS ${procs} ENVIRONMENT "${env}"
                          FIXTURES_SETUP ${prefix}_${run} LABELS "${labels}")
   endforeach()
   foreach(run ${ARGN})
@@ -191,23 +207,28 @@ endfunction()
 # order); the floor, column, front and mid probes straddle rank borders in
 # 30-220 of the 501 rows on 3 ranks (measured).
 set(SPLITSPH_RANKS_CASE ${SPLITSPH_TEST_CASES}/dambreak_dynamic_probes.yaml)
-invariance_series(ranks ${SPLITSPH_RANKS_CASE} "" np1 np2 np3 np4 threads2)
-foreach(other np2 np3 np4 threads2)
+# Many ranks on 2 cores (8 and 16, oversubscribed, yield-when-idle): 900
+# particles on 16 ranks is 56 a rank at the start, and METIS leaves some
+# ranks without particles at some rebalances (the old map is kept then);
+# measured 7 s for the 16-rank run.
+invariance_series(ranks ${SPLITSPH_RANKS_CASE} "" np1 np2 np3 np4 np8 np16 threads2)
+foreach(other np2 np3 np4 np8 np16 threads2)
   add_test(NAME ranks_identical_points_np1_${other}
            COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_CURRENT_BINARY_DIR}/ranks/np1/probes/points.csv
                    ${CMAKE_CURRENT_BINARY_DIR}/ranks/${other}/probes/points.csv)
   set_tests_properties(ranks_identical_points_np1_${other} PROPERTIES FIXTURES_REQUIRED "ranks_np1;ranks_${other}"
                        LABELS system)
 endforeach()
-# quick: 1 against 3 ranks and against 2 threads.
-splitsph_quick(ranks_run_np1 ranks_run_np3 ranks_run_threads2 ranks_identical_np1_np3 ranks_identical_np1_threads2
-               ranks_identical_points_np1_np3 ranks_identical_points_np1_threads2)
+# quick: 1 against 3 and 16 ranks and against 2 threads.
+splitsph_quick(ranks_run_np1 ranks_run_np3 ranks_run_np16 ranks_run_threads2 ranks_identical_np1_np3
+               ranks_identical_np1_np16 ranks_identical_np1_threads2 ranks_identical_points_np1_np3
+               ranks_identical_points_np1_np16 ranks_identical_points_np1_threads2)
 
 # The same in 3D: the 3D dam break at its coarse spacing (1350 particles)
 # with dynamic refinement (8 daughters; about 350 splits and 9 rebalances in
 # 800 steps), point probes and water-height probes riding along.
-invariance_series(ranks3d ${SPLITSPH_TEST_CASES}/dambreak_3d_dynamic_probes.yaml "" np1 np2 np3 np4 threads2)
-foreach(other np2 np3 np4 threads2)
+invariance_series(ranks3d ${SPLITSPH_TEST_CASES}/dambreak_3d_dynamic_probes.yaml "" np1 np2 np3 np4 np8 threads2)
+foreach(other np2 np3 np4 np8 threads2)
   foreach(csv points water_height)
     add_test(NAME ranks3d_identical_${csv}_np1_${other}
              COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_CURRENT_BINARY_DIR}/ranks3d/np1/probes/${csv}.csv
@@ -314,12 +335,14 @@ invariance_series(correction ${SPLITSPH_TEST_CASES}/dambreak_correction.yaml "" 
 # the first step) and merging outside it (min_steps 50): the daughters that
 # flow out of the zone merge back, 193 groups in 2500 steps, some of them
 # with siblings on two ranks (merges_across_ranks >= 1 is checked), on 1, 2,
-# 3 and 4 ranks and on 2 threads, bitwise.
-invariance_series(merge ${SPLITSPH_TEST_CASES}/dambreak_merge.yaml "" np1 np2 np3 np4 threads2)
+# 3, 4 and 16 ranks (27 of the 195 merges across ranks on 16) and on 2
+# threads, bitwise.
+invariance_series(merge ${SPLITSPH_TEST_CASES}/dambreak_merge.yaml "" np1 np2 np3 np4 np16 threads2)
 add_test(NAME merge_counts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/merge_checks.py 150
                                    ${CMAKE_CURRENT_BINARY_DIR}/merge/np1 ${CMAKE_CURRENT_BINARY_DIR}/merge/np2
-                                   ${CMAKE_CURRENT_BINARY_DIR}/merge/np3 ${CMAKE_CURRENT_BINARY_DIR}/merge/np4)
-set_tests_properties(merge_counts PROPERTIES FIXTURES_REQUIRED "merge_np1;merge_np2;merge_np3;merge_np4"
+                                   ${CMAKE_CURRENT_BINARY_DIR}/merge/np3 ${CMAKE_CURRENT_BINARY_DIR}/merge/np4
+                                   ${CMAKE_CURRENT_BINARY_DIR}/merge/np16)
+set_tests_properties(merge_counts PROPERTIES FIXTURES_REQUIRED "merge_np1;merge_np2;merge_np3;merge_np4;merge_np16"
                      LABELS system)
 
 # Three levels (slow, ~30 s a run): the drop splash with max_level 3 (4,700

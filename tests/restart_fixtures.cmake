@@ -11,7 +11,7 @@
 #                                refinement counters, particles_left, ...) except those that depend
 #                                on the rank count or the wall clock (SPLITSPH_RESTART_IGNORED_ATTRS)
 #
-# for A_B in 1_1, 2_2, 2_3 and 4_1. Ctest fixtures order them (ctest -j runs
+# for A_B in 1_1, 2_2, 2_3, 4_1 and 16_3. Ctest fixtures order them (ctest -j runs
 # them in parallel, within PROCESSORS). The continuation names its checkpoint
 # file rather than "latest", so that a second ctest run, which rewrites the
 # same folders, cannot restart from a previous run's final checkpoint.
@@ -43,15 +43,17 @@ function(restart_series prefix case first total)
     add_test(NAME ${prefix}_first_${pair}
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np_a} --oversubscribe $<TARGET_FILE:splitsph>
                      ${args} --set time.max_steps=${first} --out ${dir})
-    set_tests_properties(${prefix}_first_${pair} PROPERTIES PROCESSORS ${np_a}
-                         ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" FIXTURES_SETUP ${prefix}_first_${pair}
+    splitsph_mpi_run(procs env ${np_a})
+    set_tests_properties(${prefix}_first_${pair} PROPERTIES PROCESSORS ${procs}
+                         ENVIRONMENT "${env}" FIXTURES_SETUP ${prefix}_first_${pair}
                          LABELS "mpi;restart;system")
     add_test(NAME ${prefix}_continue_${pair}
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np_b} --oversubscribe $<TARGET_FILE:splitsph>
                      ${args} --set time.max_steps=${total} --out ${dir}
                      --restart ${dir}/checkpoints/checkpoint_000000.h5)
-    set_tests_properties(${prefix}_continue_${pair} PROPERTIES PROCESSORS ${np_b}
-                         ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" FIXTURES_REQUIRED ${prefix}_first_${pair}
+    splitsph_mpi_run(procs env ${np_b})
+    set_tests_properties(${prefix}_continue_${pair} PROPERTIES PROCESSORS ${procs}
+                         ENVIRONMENT "${env}" FIXTURES_REQUIRED ${prefix}_first_${pair}
                          FIXTURES_SETUP ${prefix}_continue_${pair} LABELS "mpi;restart;system")
     add_test(NAME ${prefix}_identical_${pair}
              COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
@@ -62,9 +64,10 @@ function(restart_series prefix case first total)
   endforeach()
 endfunction()
 
-restart_series(restart ${SPLITSPH_TEST_CASES}/dambreak_dynamic_restart.yaml 1000 2000 1_1 2_2 2_3 4_1)
-# quick: one restart across rank counts.
-splitsph_quick(restart_reference restart_first_2_3 restart_continue_2_3 restart_identical_2_3)
+restart_series(restart ${SPLITSPH_TEST_CASES}/dambreak_dynamic_restart.yaml 1000 2000 1_1 2_2 2_3 4_1 16_3)
+# quick: a restart across rank counts, and one from 16 ranks to 3.
+splitsph_quick(restart_reference restart_first_2_3 restart_continue_2_3 restart_identical_2_3 restart_first_16_3
+               restart_continue_16_3 restart_identical_16_3)
 
 # With merging active on both sides of the restart (35 merges before step
 # 1000, about 100 after it, the calm counters carried by the checkpoint).
