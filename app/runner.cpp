@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "app/block_geometry.hpp"
 #include "app/environment.hpp"
 #include "app/outputs.hpp"
 #include "io/checkpoint.hpp"
@@ -55,13 +56,7 @@ Runner<D>::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions
   loop_.configure(phys_);
   for (int d = 0; d < Dim; ++d) g_[d] = cfg.gravity[static_cast<std::size_t>(d)];
   h_max_ = max_smoothing_length(cfg);
-  range_ = CubicSpline<Dim>::support * h_max_;
-  typename mpi::BlockDecomposition<Dim>::Geometry geo;
-  geo.lower = walls_.lower;
-  geo.upper = walls_.upper;
-  // The case's schema has checked the tank against the kernel support
-  // (src/config/case_schema.cpp).
-  for (int d = 0; d < Dim; ++d) geo.periodic[static_cast<std::size_t>(d)] = walls_.periodic(d);
+  range_ = interaction_range<Dim>(cfg);
   refining_ = cfg.refinement.mode == RefinementMode::Dynamic;
   refine_ = refine::make_params(cfg);
   int level_columns = 1;  // diagnostics.csv particles_level_0 .. level_columns - 1
@@ -72,12 +67,10 @@ Runner<D>::Runner(const mpi::Comm& comm, const CaseConfig& cfg, const RunOptions
   }
   outputs_ = std::make_unique<Outputs<Dim>>(comm, cfg_, out_, opt.write_outputs, level_columns);
   diagnostics_ = Diagnostics<Dim>(level_columns);
-  geo.min_cell = range_;
-  geo.block_cells = cfg.decomposition.block_cells;
   // Refuse a case too big for the memory before the block map or a particle
   // is allocated.
   check_memory(comm, cfg);
-  decomp_ = std::make_unique<mpi::BlockDecomposition<Dim>>(comm, geo);
+  decomp_ = std::make_unique<mpi::BlockDecomposition<Dim>>(comm, block_geometry<Dim>(cfg));
   ps_.set_optional(phys_.diffusion.model == Diffusion::Antuono, phys_.shifting.enabled, refine_.merge);
   set_threads(comm, opt.threads);
 }
@@ -96,9 +89,8 @@ template <int D>
 void Runner<D>::initialise() {
   // Decomposition first: the block map from the scene's positions, then
   // every rank builds only the particles it owns.
-  decomp_->initial_partition([&](const std::function<void(const V&, double)>& visit) {
-    enumerate_scene<Dim>(cfg_, eos_, [&](const SceneParticle<Dim>& p) { visit(p.x, 1.0); });
-  });
+  decomp_->initial_partition(
+      [&](const std::function<void(const V&, double)>& visit) { visit_scene_costs<Dim>(cfg_, eos_, visit); });
   build_scene<Dim>(cfg_, eos_, ps_, [&](const V& x) { return decomp_->owns(x); });
   state_.particles = decomp_->sum(static_cast<std::uint64_t>(ps_.n_owned));  // > 0: the schema checks it
   {

@@ -13,14 +13,6 @@ namespace sph::mpi {
 namespace {
 constexpr int kTagHalo = 100;
 
-/// floor(v) as an integer clamped to [lo, hi]; NaN gives lo. (A cast of a
-/// non-finite or huge double is undefined behaviour; clamp first.)
-std::int64_t clamped_floor(double v, std::int64_t lo, std::int64_t hi) {
-  const double f = std::floor(v);
-  if (!(f >= static_cast<double>(lo))) return lo;
-  if (f >= static_cast<double>(hi)) return hi;
-  return static_cast<std::int64_t>(f);
-}
 constexpr int kTagMigrate = 200;
 
 /// Broadcasts a block map from rank 0, in pieces of at most max_message_bytes().
@@ -33,53 +25,47 @@ void bcast_map_from_root(std::vector<int>& map, MPI_Comm comm) {
 }  // namespace
 
 template <int Dim>
-BlockDecomposition<Dim>::BlockDecomposition(const Comm& comm, const Geometry& g) : comm_(comm), geom_(g) {
-  grid_.dims.resize(Dim);
-  grid_.periodic.resize(Dim);
+BlockLayout<Dim>::BlockLayout(const BlockGeometry<Dim>& g) : lower(g.lower) {
+  grid.dims.resize(Dim);
+  grid.periodic.resize(Dim);
   const double bmin = g.min_cell * g.block_cells;
   for (int d = 0; d < Dim; ++d) {
     const double L = g.upper[d] - g.lower[d];
-    grid_.periodic[d] = g.periodic[d];
+    grid.periodic[d] = g.periodic[d];
     if (g.periodic[d]) {
       // Whole blocks around a periodic axis: the block grows to L / n >= bmin.
       const auto n = static_cast<std::int64_t>(std::floor(L / bmin));
       if (n < 1)
         throw std::runtime_error("BlockDecomposition: periodic length " + std::to_string(L) +
                                  " is shorter than one block (" + std::to_string(bmin) + ")");
-      grid_.dims[d] = n;
-      block_size_[d] = L / static_cast<double>(n);
+      grid.dims[d] = n;
+      block_size[d] = L / static_cast<double>(n);
     } else {
-      grid_.dims[d] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(L / bmin)));
-      block_size_[d] = bmin;
+      grid.dims[d] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(L / bmin)));
+      block_size[d] = bmin;
     }
   }
-  map_.assign(static_cast<std::size_t>(grid_.count()), 0);
-  update_peers();
 }
 
 template <int Dim>
-std::int64_t BlockDecomposition<Dim>::block_of(const V& x) const {
-  std::int64_t k = 0;
-  for (int d = 0; d < Dim; ++d) {
-    const auto c = clamped_floor((x[d] - geom_.lower[d]) / block_size_[d], 0,
-                                 grid_.dims[static_cast<std::size_t>(d)] - 1);
-    k = k * grid_.dims[static_cast<std::size_t>(d)] + c;
-  }
-  return k;
+BlockDecomposition<Dim>::BlockDecomposition(const Comm& comm, const Geometry& g)
+    : comm_(comm), geom_(g), layout_(g) {
+  map_.assign(static_cast<std::size_t>(layout_.grid.count()), 0);
+  update_peers();
 }
 
 template <int Dim>
 void BlockDecomposition<Dim>::update_peers() {
   border_.clear();  // the map changed: update_border recomputes
   std::vector<char> is_peer(static_cast<std::size_t>(size()), 0);
-  const std::int64_t n = grid_.count();
+  const std::int64_t n = layout_.grid.count();
   for (std::int64_t k = 0; k < n; ++k) {
     if (map_[static_cast<std::size_t>(k)] != rank()) continue;
     std::array<std::int64_t, Dim> c;
     std::int64_t r = k;
     for (int d = Dim - 1; d >= 0; --d) {
-      c[static_cast<std::size_t>(d)] = r % grid_.dims[static_cast<std::size_t>(d)];
-      r /= grid_.dims[static_cast<std::size_t>(d)];
+      c[static_cast<std::size_t>(d)] = r % layout_.grid.dims[static_cast<std::size_t>(d)];
+      r /= layout_.grid.dims[static_cast<std::size_t>(d)];
     }
     std::array<int, Dim> off;
     off.fill(-1);
@@ -87,10 +73,10 @@ void BlockDecomposition<Dim>::update_peers() {
       std::int64_t kk = 0;
       bool ok = true;
       for (int d = 0; d < Dim; ++d) {
-        const auto D = grid_.dims[static_cast<std::size_t>(d)];
+        const auto D = layout_.grid.dims[static_cast<std::size_t>(d)];
         std::int64_t cc = c[static_cast<std::size_t>(d)] + off[static_cast<std::size_t>(d)];
         if (cc < 0 || cc >= D) {
-          if (!grid_.periodic[static_cast<std::size_t>(d)]) {
+          if (!layout_.grid.periodic[static_cast<std::size_t>(d)]) {
             ok = false;
             break;
           }
@@ -143,15 +129,13 @@ std::vector<double> BlockDecomposition<Dim>::allgatherv(const std::vector<double
 
 template <int Dim>
 void BlockDecomposition<Dim>::initial_partition(const Enumerator& scene) {
-  std::vector<double> cost(static_cast<std::size_t>(grid_.count()), 0.0);
+  std::vector<double> cost(static_cast<std::size_t>(layout_.grid.count()), 0.0);
   scene([&](const V& x, double c) { cost[static_cast<std::size_t>(block_of(x))] += c; });
   std::vector<int> map;
   if (comm_.root()) {
     std::string why;
-    auto m = fail_partition_ ? std::nullopt : partition_blocks(grid_, cost, size(), &why);
-    if (!m && !why.empty())
-      std::fprintf(stderr, "splitsph: METIS not used (%s): slab partition\n", why.c_str());
-    map = m ? *m : slab_partition(grid_, cost, size());
+    map = first_map(layout_.grid, cost, size(), !fail_partition_, &why);
+    if (!why.empty()) std::fprintf(stderr, "splitsph: METIS not used (%s): slab partition\n", why.c_str());
   } else {
     map.resize(cost.size());
   }
@@ -247,10 +231,10 @@ void BlockDecomposition<Dim>::exchange_halo(ParticleSet<Dim>& ps, double range, 
       // Blocks overlapped by the box [x' - range, x' + range].
       std::array<std::int64_t, Dim> lo, hi;
       for (int d = 0; d < Dim; ++d) {
-        const auto D = grid_.dims[static_cast<std::size_t>(d)];
+        const auto D = layout_.grid.dims[static_cast<std::size_t>(d)];
         const double xd = ps.x[i][d] + s[static_cast<std::size_t>(d)] * L[static_cast<std::size_t>(d)];
-        auto a = clamped_floor((xd - range - geom_.lower[d]) / block_size_[d], -1, D);
-        auto b = clamped_floor((xd + range - geom_.lower[d]) / block_size_[d], -1, D);
+        auto a = clamped_floor((xd - range - geom_.lower[d]) / layout_.block_size[d], -1, D);
+        auto b = clamped_floor((xd + range - geom_.lower[d]) / layout_.block_size[d], -1, D);
         if (geom_.periodic[static_cast<std::size_t>(d)]) {
           a = std::max<std::int64_t>(a, 0);
           b = std::min<std::int64_t>(b, D - 1);
@@ -270,7 +254,7 @@ void BlockDecomposition<Dim>::exchange_halo(ParticleSet<Dim>& ps, double range, 
       while (true) {
         std::int64_t k = 0;
         for (int d = 0; d < Dim; ++d)
-          k = k * grid_.dims[static_cast<std::size_t>(d)] + c[static_cast<std::size_t>(d)];
+          k = k * layout_.grid.dims[static_cast<std::size_t>(d)] + c[static_cast<std::size_t>(d)];
         const int owner = map_[static_cast<std::size_t>(k)];
         if (owner != rank() || img != nimages / 2) {
           const std::pair<int, int> key{owner, img};
@@ -320,10 +304,10 @@ void BlockDecomposition<Dim>::update_border(double range) {
   std::array<std::int64_t, Dim> reach;
   for (int d = 0; d < Dim; ++d)
     reach[static_cast<std::size_t>(d)] =
-        std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(range / block_size_[d])));
+        std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(range / layout_.block_size[d])));
   if (!border_.empty() && reach == border_reach_) return;
   border_reach_ = reach;
-  const std::int64_t n = grid_.count();
+  const std::int64_t n = layout_.grid.count();
   // Another rank's block counts as a border: an owned particle can sit in
   // one between a migration and the next (a shifting displacement, a wave).
   border_.assign(static_cast<std::size_t>(n), 1);
@@ -332,8 +316,8 @@ void BlockDecomposition<Dim>::update_border(double range) {
     std::array<std::int64_t, Dim> c, off;
     std::int64_t r = k;
     for (int d = Dim - 1; d >= 0; --d) {
-      c[static_cast<std::size_t>(d)] = r % grid_.dims[static_cast<std::size_t>(d)];
-      r /= grid_.dims[static_cast<std::size_t>(d)];
+      c[static_cast<std::size_t>(d)] = r % layout_.grid.dims[static_cast<std::size_t>(d)];
+      r /= layout_.grid.dims[static_cast<std::size_t>(d)];
     }
     for (int d = 0; d < Dim; ++d) off[static_cast<std::size_t>(d)] = -reach[static_cast<std::size_t>(d)];
     bool border = false;
@@ -341,7 +325,7 @@ void BlockDecomposition<Dim>::update_border(double range) {
       std::int64_t kk = 0;
       bool inside = true;
       for (int d = 0; d < Dim; ++d) {
-        const auto D = grid_.dims[static_cast<std::size_t>(d)];
+        const auto D = layout_.grid.dims[static_cast<std::size_t>(d)];
         const std::int64_t cc = c[static_cast<std::size_t>(d)] + off[static_cast<std::size_t>(d)];
         if (cc < 0 || cc >= D) {
           // Outside the grid: a periodic image (a border), or nothing.
@@ -370,7 +354,7 @@ void BlockDecomposition<Dim>::refresh_halo(ParticleSet<Dim>& ps, unsigned uses) 
 
 template <int Dim>
 std::vector<double> BlockDecomposition<Dim>::block_cost(const ParticleSet<Dim>& ps) const {
-  std::vector<double> cost(static_cast<std::size_t>(grid_.count()), 0.0);
+  std::vector<double> cost(static_cast<std::size_t>(layout_.grid.count()), 0.0);
   for (std::size_t i = 0; i < ps.n_owned; ++i)
     cost[static_cast<std::size_t>(block_of(ps.x[i]))] += particle_cost(ps, i);
   comm_.sum(std::span<double>(cost));
@@ -413,12 +397,12 @@ RebalanceStats BlockDecomposition<Dim>::rebalance(ParticleSet<Dim>& ps, double t
   int adopt = 0;
   if (comm_.root()) {
     std::string why;
-    auto fresh = fail_partition_ ? std::nullopt : partition_blocks(grid_, cost, size(), &why);
-    if (!fresh && !why.empty() && why != "fewer blocks than ranks")
+    auto fresh = rebalanced_map(layout_.grid, map_, cost, size(), !fail_partition_, &why);
+    if (!why.empty() && why != "fewer blocks than ranks")
       std::fprintf(stderr, "splitsph: METIS not used (%s): the old map is kept\n", why.c_str());
     if (fresh) {
-      map = relabel_to_overlap(map_, *fresh, cost, size());
-      adopt = map_imbalance(map, cost, size()) < map_imbalance(map_, cost, size()) ? 1 : 0;
+      map = std::move(*fresh);
+      adopt = 1;
     }
   }
   MPI_Bcast(&adopt, 1, MPI_INT, 0, comm_.raw());
@@ -433,6 +417,8 @@ RebalanceStats BlockDecomposition<Dim>::rebalance(ParticleSet<Dim>& ps, double t
   return st;
 }
 
+template struct BlockLayout<2>;
+template struct BlockLayout<3>;
 template class BlockDecomposition<2>;
 template class BlockDecomposition<3>;
 

@@ -5,6 +5,8 @@
 #pragma once
 
 #include <array>
+#include <cmath>
+#include <cstdint>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -16,18 +18,56 @@
 
 namespace sph::mpi {
 
+/// What the block grid is built from: the tank box, its periodic axes, the
+/// interaction range and the block size in neighbour cells.
+template <int Dim>
+struct BlockGeometry {
+  Vec<Dim> lower = Vec<Dim>::Zero(), upper = Vec<Dim>::Zero();  ///< tank box
+  std::array<bool, Dim> periodic{};
+  double min_cell = 1;  ///< smallest neighbour-cell side allowed (2 h_max)
+  int block_cells = 2;  ///< neighbour cells per block side
+};
+
+/// floor(v) as an integer clamped to [lo, hi]; NaN gives lo. (A cast of a
+/// non-finite or huge double is undefined behaviour; clamp first.)
+inline std::int64_t clamped_floor(double v, std::int64_t lo, std::int64_t hi) {
+  const double f = std::floor(v);
+  if (!(f >= static_cast<double>(lo))) return lo;
+  if (f >= static_cast<double>(hi)) return hi;
+  return static_cast<std::int64_t>(f);
+}
+
+/// The block grid over the tank and the block of a point: the one layout
+/// the run (BlockDecomposition) and the dry run (`splitsph plan`,
+/// app/plan_cmd.cpp) build. Non-periodic axes: blocks of block_cells *
+/// min_cell, the last one reaching past the tank; periodic axes: whole
+/// blocks around the axis, each at least that long.
+template <int Dim>
+struct BlockLayout {
+  using V = Vec<Dim>;
+  BlockGrid grid;
+  V lower = V::Zero();       ///< the tank's lower corner
+  V block_size = V::Zero();  ///< [m] per axis
+
+  /// Throws std::runtime_error when a periodic axis is shorter than one block.
+  explicit BlockLayout(const BlockGeometry<Dim>& g);
+  /// The block of x (row-major, the last axis fastest), clamped to the grid.
+  std::int64_t block_of(const V& x) const {
+    std::int64_t k = 0;
+    for (int d = 0; d < Dim; ++d) {
+      const auto D = grid.dims[static_cast<std::size_t>(d)];
+      k = k * D + clamped_floor((x[d] - lower[d]) / block_size[d], 0, D - 1);
+    }
+    return k;
+  }
+};
+
 template <int Dim>
 class BlockDecomposition final : public Decomposition<Dim> {
  public:
   using V = Vec<Dim>;
   using typename Decomposition<Dim>::Enumerator;
-
-  struct Geometry {
-    V lower = V::Zero(), upper = V::Zero();  ///< tank box
-    std::array<bool, Dim> periodic{};
-    double min_cell = 1;  ///< smallest neighbour-cell side allowed (2 h_max)
-    int block_cells = 2;  ///< neighbour cells per block side
-  };
+  using Geometry = BlockGeometry<Dim>;
 
   BlockDecomposition(const Comm& comm, const Geometry& g);
 
@@ -40,7 +80,7 @@ class BlockDecomposition final : public Decomposition<Dim> {
   void sum(std::span<std::uint64_t> x) const override { comm_.sum(x); }
   std::vector<double> allgatherv(const std::vector<double>& x) const override;
   /// Neighbour-cell side per axis (blocks are block_cells cells); origin: the tank's lower corner.
-  V cell_size() const override { return block_size_ / static_cast<double>(geom_.block_cells); }
+  V cell_size() const override { return layout_.block_size / static_cast<double>(geom_.block_cells); }
   V origin() const override { return geom_.lower; }
 
   void initial_partition(const Enumerator& scene) override;
@@ -55,8 +95,9 @@ class BlockDecomposition final : public Decomposition<Dim> {
   const std::vector<int>& map() const { return map_; }
   /// Adopts a map (identical on every rank) and moves particles accordingly.
   MigrationStats set_map(ParticleSet<Dim>& ps, const std::vector<int>& map);
-  const BlockGrid& grid() const { return grid_; }
-  std::int64_t block_of(const V& x) const;
+  const BlockGrid& grid() const { return layout_.grid; }
+  const BlockLayout<Dim>& layout() const { return layout_; }
+  std::int64_t block_of(const V& x) const { return layout_.block_of(x); }
   /// Per-block cost (measured work of the owned particles, see
   /// particle_cost), summed over ranks.
   std::vector<double> block_cost(const ParticleSet<Dim>& ps) const;
@@ -74,8 +115,7 @@ class BlockDecomposition final : public Decomposition<Dim> {
 
   const Comm& comm_;
   Geometry geom_;
-  V block_size_;
-  BlockGrid grid_;
+  BlockLayout<Dim> layout_;
   std::vector<int> map_;
   std::vector<int> peers_;  ///< ranks owning blocks adjacent to ours (symmetric)
   CommPlan<Dim> halo_;

@@ -168,6 +168,22 @@ std::vector<int> relabel_to_overlap(const std::vector<int>& old, const std::vect
   return r;
 }
 
+std::vector<int> first_map(const BlockGrid& grid, const std::vector<double>& cost, int nparts, bool metis,
+                           std::string* why) {
+  auto m = metis ? partition_blocks(grid, cost, nparts, why) : std::nullopt;
+  return m ? *m : slab_partition(grid, cost, nparts);
+}
+
+std::optional<std::vector<int>> rebalanced_map(const BlockGrid& grid, const std::vector<int>& old,
+                                               const std::vector<double>& cost, int nparts, bool metis,
+                                               std::string* why) {
+  auto fresh = metis ? partition_blocks(grid, cost, nparts, why) : std::nullopt;
+  if (!fresh) return std::nullopt;
+  auto map = relabel_to_overlap(old, *fresh, cost, nparts);
+  if (!(map_imbalance(map, cost, nparts) < map_imbalance(old, cost, nparts))) return std::nullopt;
+  return map;
+}
+
 double map_imbalance(const std::vector<int>& map, const std::vector<double>& cost, int nparts) {
   std::vector<double> pc(static_cast<std::size_t>(nparts), 0.0);
   for (std::size_t k = 0; k < map.size(); ++k) pc[static_cast<std::size_t>(map[k])] += cost[k];

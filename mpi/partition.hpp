@@ -36,6 +36,22 @@ std::vector<int> slab_partition(const BlockGrid& grid, const std::vector<double>
 std::vector<int> relabel_to_overlap(const std::vector<int>& old, const std::vector<int>& fresh,
                                     const std::vector<double>& cost, int nparts);
 
+/// The first block -> rank map, as BlockDecomposition::initial_partition
+/// makes it on rank 0: METIS (`metis` true) on the block costs, or
+/// slab_partition where METIS is not used; *why is then the reason METIS
+/// gave (empty when `metis` is false).
+std::vector<int> first_map(const BlockGrid& grid, const std::vector<double>& cost, int nparts, bool metis,
+                           std::string* why);
+
+/// The map a rebalance adopts, as BlockDecomposition::rebalance makes it on
+/// rank 0: METIS (`metis` true) on the new costs, relabelled to overlap
+/// `old`, when that lowers the imbalance (map_imbalance); nullopt keeps
+/// `old`, with *why the reason when METIS was not used (empty when it ran
+/// but did not improve the balance).
+std::optional<std::vector<int>> rebalanced_map(const BlockGrid& grid, const std::vector<int>& old,
+                                               const std::vector<double>& cost, int nparts, bool metis,
+                                               std::string* why);
+
 /// max/mean of the per-part cost.
 double map_imbalance(const std::vector<int>& map, const std::vector<double>& cost, int nparts);
 
