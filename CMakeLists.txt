@@ -77,6 +77,7 @@ target_compile_definitions(sph_core PUBLIC SPLITSPH_VERSION="${PROJECT_VERSION}"
 add_library(sph_mpi STATIC
   mpi/comm.cpp
   mpi/decomposition.cpp
+  mpi/dry_run.cpp
   mpi/partition.cpp
   mpi/plan.cpp
 )
@@ -98,7 +99,7 @@ target_compile_definitions(sph_io PUBLIC ${HDF5_DEFINITIONS})
 
 # --- app/: the run driver (one step, in order) and the executable ------------
 add_library(sph_app STATIC app/runner.cpp app/run_state.cpp app/outputs.cpp app/measurements.cpp
-  app/environment.cpp app/kernel_error_cmd.cpp app/keys_cmd.cpp)
+  app/environment.cpp app/kernel_error_cmd.cpp app/keys_cmd.cpp app/plan_cmd.cpp)
 target_link_libraries(sph_app PUBLIC sph_io CLI11::CLI11)
 # `splitsph kernel-error` finds tools/plot_kernel_error.py here (or in
 # $SPLITSPH_TOOLS_DIR); the physics libraries know no source path.

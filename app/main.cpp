@@ -2,11 +2,13 @@
 //   splitsph run CASE.yaml [--out DIR] [--set key.path=value ...] [--threads N]
 //   splitsph kernel-error [--h-over-dx X] [--step S] [--dimension 2|3] [--out DIR]
 //   splitsph keys [--reference FILE] [--markdown FILE]
+//   splitsph plan CASE.yaml --ranks N [--set key.path=value ...] [--json] [...] (app/plan_cmd.hpp)
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
 #include "app/kernel_error_cmd.hpp"
 #include "app/keys_cmd.hpp"
+#include "app/plan_cmd.hpp"
 #include "app/runner.hpp"
 #include "mpi/comm.hpp"
 #include "src/version.hpp"
@@ -50,6 +52,34 @@ int main(int argc, char** argv) {
     cmd_keys->add_option("--reference", keys.reference, "write cases/reference.yaml here");
     cmd_keys->add_option("--markdown", keys.markdown, "write docs/case_keys.md here");
 
+    sph::app::PlanOptions plan;
+    auto* cmd_plan = app.add_subcommand(
+        "plan", "dry run of the domain decomposition on N ranks, without particles (docs/hpc.md)");
+    cmd_plan->add_option("case", plan.case_file, "case file (YAML)")->required();
+    cmd_plan->add_option("--ranks", plan.ranks, "ranks of the run")->required()->check(CLI::PositiveNumber);
+    cmd_plan->add_option("--set", plan.overrides, "override a case key: key.path=value (repeatable)");
+    cmd_plan->add_flag("--json", plan.json, "one JSON object on stdout");
+    cmd_plan->add_option("--from", plan.from, "a snapshot whose particle positions replace the case's scene");
+    cmd_plan->add_option("--then", plan.then,
+                         "a later snapshot: the second state, rebalanced from the first");
+    cmd_plan->add_option("--replicate", plan.replicate,
+                         "K copies of the particles tiled over K tanks (or per axis: AxB, AxBxC)");
+    cmd_plan
+        ->add_option("--wave-box", plan.wave_box,
+                     "the second state's splitting wave: the box lower,upper (default: the case's refinement "
+                     "zones, else the upper right quarter of the scene)")
+        ->delimiter(',');
+    cmd_plan
+        ->add_option("--wave-factor", plan.wave_factor,
+                     "particles per particle in the wave (default 2^dimension)")
+        ->check(CLI::PositiveNumber);
+    cmd_plan
+        ->add_option("--cores-per-node", plan.cores_per_node,
+                     "the halo per node for each ranks-per-node x threads-per-rank filling C cores")
+        ->check(CLI::PositiveNumber);
+    cmd_plan->add_option("--nodes", plan.nodes, "nodes for --cores-per-node (default ranks / cores per node)")
+        ->check(CLI::PositiveNumber);
+
     try {
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -62,6 +92,8 @@ int main(int argc, char** argv) {
     } else if (*cmd_ke) {
       ke.png = !no_png;
       code = comm.root() ? sph::kernel_error_main(ke) : 0;
+    } else if (*cmd_plan) {
+      code = sph::app::plan_main(comm, plan);
     } else if (*cmd_keys) {
       code = comm.root() ? sph::keys_main(keys) : 0;
     }

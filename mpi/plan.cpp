@@ -6,9 +6,6 @@
 
 namespace sph::mpi {
 
-namespace {
-
-/// Bytes per entry of the fields selected by `uses`.
 template <int Dim>
 std::size_t entry_bytes(unsigned uses) {
   std::size_t b = 0;
@@ -19,6 +16,10 @@ std::size_t entry_bytes(unsigned uses) {
   });
   return b;
 }
+template std::size_t entry_bytes<2>(unsigned);
+template std::size_t entry_bytes<3>(unsigned);
+
+namespace {
 
 /// Field-major packing of entries idx (with shifts added to positions).
 template <int Dim>

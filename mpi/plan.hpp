@@ -48,6 +48,11 @@ struct CommPlan {
   }
 };
 
+/// Bytes per entry of the fields selected by `uses` in a message (every
+/// active field of a default ParticleSet).
+template <int Dim>
+std::size_t entry_bytes(unsigned uses);
+
 /// Sends the fields with `uses` of the planned entries of `ps` and writes the
 /// received ones at [dst_begin, dst_begin + received) of `ps` (resizing it to
 /// dst_begin + received when `append`), in peer order, then self copies.

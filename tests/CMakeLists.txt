@@ -125,6 +125,7 @@ splitsph_test(test_snapshot SOURCES test_snapshot.cpp LIBS sph_io RANKS 1 2 3)
 splitsph_test(test_checkpoint SOURCES test_checkpoint.cpp mpi_main.cpp LIBS sph_io RANKS 1 2 3)
 splitsph_test(test_run_state SOURCES test_run_state.cpp mpi_main.cpp LIBS sph_app RANKS 1 2)
 splitsph_test(test_decomposition SOURCES test_decomposition.cpp mpi_main.cpp LIBS sph_mpi RANKS 1 2 3 4)
+splitsph_test(test_plan SOURCES test_plan.cpp mpi_main.cpp LIBS sph_app RANKS 1 3 4)
 include(${CMAKE_CURRENT_SOURCE_DIR}/restart_fixtures.cmake)
 add_test(NAME kill_during_checkpoint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_during_checkpoint.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
 set_tests_properties(kill_during_checkpoint PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}"

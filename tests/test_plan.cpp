@@ -1,0 +1,82 @@
+// `splitsph plan` (app/plan_cmd.hpp) against a real run of the same case on
+// the same ranks (Runner::initialise: the first partition, the scene built,
+// one evaluation): the plan's block -> rank map is the run's, its particles
+// per rank are the run's, and its halo (mpi::count_halo, from the particles
+// counted per part of a block) is, rank by rank, the number of copies the
+// run's exchange_halo makes of other ranks' particles. The halo count is
+// exact but for a particle on the edge of a block's part, where rounding can
+// decide otherwise: none of these cases has one (the lattice points sit
+// between the parts' edges). Periodic images of a rank's own particles are
+// left out of both. Run under mpirun with 1, 3 and 4 ranks (main:
+// mpi_main.cpp); each rank computes the plan itself.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "app/block_geometry.hpp"
+#include "app/plan_cmd.hpp"
+#include "app/runner.hpp"
+#include "mpi/comm.hpp"
+#include "mpi/decomposition.hpp"
+#include "mpi/dry_run.hpp"
+#include "src/config.hpp"
+
+namespace {
+
+template <int Dim>
+void plan_matches_run(const std::string& file) {
+  const sph::mpi::Comm comm;
+  const sph::CaseConfig cfg = sph::load_case(file, {});
+  sph::app::RunOptions ro;
+  ro.case_file = file;
+  ro.write_outputs = false;
+  ro.quiet = true;
+  sph::app::Runner<Dim> run(comm, cfg, ro);
+  run.initialise();
+  auto& dec = dynamic_cast<sph::mpi::BlockDecomposition<Dim>&>(run.decomposition());
+
+  sph::app::PlanOptions po;
+  po.case_file = file;
+  po.ranks = comm.size();
+  const sph::app::PlanReport plan = sph::app::make_plan(cfg, po);
+
+  EXPECT_EQ(plan.first.map, dec.map()) << file << ": the plan's map is not the run's first map";
+  const auto owned = comm.allgather(static_cast<std::uint64_t>(run.particles().n_owned));
+  ASSERT_EQ(plan.first.owned.size(), owned.size());
+  for (std::size_t r = 0; r < owned.size(); ++r)
+    EXPECT_EQ(plan.first.owned[r], static_cast<double>(owned[r])) << file << ": rank " << r;
+  double all = 0;
+  for (const auto n : owned) all += static_cast<double>(n);
+  EXPECT_EQ(plan.particles, all);
+
+  // The run's halo: a copy of the owned particles through exchange_halo;
+  // the copies of this rank's own particles (periodic images) left out, as
+  // the estimate leaves them out.
+  sph::ParticleSet<Dim> ps = run.particles();
+  dec.exchange_halo(ps, sph::app::interaction_range<Dim>(cfg), sph::kEval);
+  const std::set<std::uint64_t> mine(ps.id.begin(), ps.id.begin() + static_cast<std::ptrdiff_t>(ps.n_owned));
+  std::uint64_t copies = 0;
+  for (std::size_t k = ps.n_owned; k < ps.n_local(); ++k) copies += mine.count(ps.id[k]) ? 0 : 1;
+  const auto halo = comm.allgather(copies);
+  ASSERT_EQ(plan.first.halo.size(), halo.size());
+  double total = 0;
+  for (std::size_t r = 0; r < halo.size(); ++r) {
+    EXPECT_EQ(plan.first.halo[r], static_cast<double>(halo[r])) << file << ": halo copies on rank " << r;
+    total += static_cast<double>(halo[r]);
+  }
+  EXPECT_EQ(plan.first.halo_total, total) << file;
+  if (comm.size() > 1) {
+    EXPECT_GT(total, 0.0) << file << ": no halo to compare";
+  }
+}
+
+TEST(Plan, DamBreakMatchesTheRun) { plan_matches_run<2>(SPLITSPH_SOURCE_DIR "/cases/dambreak.yaml"); }
+TEST(Plan, DropSplashMatchesTheRun) { plan_matches_run<2>(SPLITSPH_SOURCE_DIR "/cases/drop_splash.yaml"); }
+TEST(Plan, PeriodicLayerMatchesTheRun) {
+  plan_matches_run<2>(SPLITSPH_SOURCE_DIR "/tests/cases/plan_periodic.yaml");
+}
+TEST(Plan, DamBreak3DMatchesTheRun) { plan_matches_run<3>(SPLITSPH_SOURCE_DIR "/cases/dambreak_3d.yaml"); }
+
+}  // namespace
