@@ -56,7 +56,9 @@ int main(int argc, char** argv) {
     auto* cmd_plan = app.add_subcommand(
         "plan", "dry run of the domain decomposition on N ranks, without particles (docs/hpc.md)");
     cmd_plan->add_option("case", plan.case_file, "case file (YAML)")->required();
-    cmd_plan->add_option("--ranks", plan.ranks, "ranks of the run")->required()->check(CLI::PositiveNumber);
+    cmd_plan->add_option("--ranks", plan.ranks, "ranks of the run")
+        ->required()
+        ->check(CLI::Range(1, 1 << 30));
     cmd_plan->add_option("--set", plan.overrides, "override a case key: key.path=value (repeatable)");
     cmd_plan->add_flag("--json", plan.json, "one JSON object on stdout");
     cmd_plan->add_option("--from", plan.from, "a snapshot whose particle positions replace the case's scene");
@@ -76,9 +78,9 @@ int main(int argc, char** argv) {
     cmd_plan
         ->add_option("--cores-per-node", plan.cores_per_node,
                      "the halo per node for each ranks-per-node x threads-per-rank filling C cores")
-        ->check(CLI::PositiveNumber);
+        ->check(CLI::Range(1, 1 << 20));
     cmd_plan->add_option("--nodes", plan.nodes, "nodes for --cores-per-node (default ranks / cores per node)")
-        ->check(CLI::PositiveNumber);
+        ->check(CLI::Range(1, 1 << 24));
 
     try {
       app.parse(argc, argv);

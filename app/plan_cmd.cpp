@@ -377,6 +377,8 @@ PlanSecond Planner<Dim>::second_state(Load<Dim>&& a, const PlanMap& first) const
     }
   }
   s.halo_total = mpi::count_halo(*parts_, map, l.parts, P, 0).total;
+  s.block_particles = std::move(l.particles);
+  s.map = std::move(map);
   return s;
 }
 

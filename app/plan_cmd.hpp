@@ -68,6 +68,8 @@ struct PlanSecond {
   double seconds = 0;
   double moved = 0;  ///< particles of the second state whose owner changed
   double halo_total = 0;
+  std::vector<double> block_particles;  ///< the second state's particles per block
+  std::vector<int> map;                 ///< the map after the rebalance (the first map when kept)
 };
 
 /// One ranks-per-node x threads-per-rank choice of --cores-per-node.

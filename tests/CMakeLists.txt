@@ -140,6 +140,8 @@ set_tests_properties(checkpoint_formats PROPERTIES PROCESSORS 2 ENVIRONMENT "${S
 add_test(NAME function_lengths COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/function_lengths.py
          --root ${CMAKE_SOURCE_DIR})
 set_tests_properties(function_lengths PROPERTIES LABELS unit)
+add_test(NAME plan_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plan_cli.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
+set_tests_properties(plan_cli PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "system;quick")
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "system;quick")
 # cases/reference.yaml, generated from the schema (test_config checks that it

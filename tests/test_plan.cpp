@@ -11,6 +11,7 @@
 // mpi_main.cpp); each rank computes the plan itself.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 #include <string>
 #include <vector>
@@ -72,11 +73,60 @@ void plan_matches_run(const std::string& file) {
   }
 }
 
+/// The plan's second state (the default splitting wave) against the run's
+/// rebalance of the same load: each particle's cost set to its block's
+/// second-state particles over its first-state particles (the wave's factor
+/// or 1), then BlockDecomposition::rebalance. The same decision, the same
+/// new map, the same imbalance after it (to round-off: the run sums the
+/// costs per rank in another order).
+template <int Dim>
+void rebalance_matches_run(const std::string& file) {
+  const sph::mpi::Comm comm;
+  const sph::CaseConfig cfg = sph::load_case(file, {});
+  sph::app::RunOptions ro;
+  ro.case_file = file;
+  ro.write_outputs = false;
+  ro.quiet = true;
+  sph::app::Runner<Dim> run(comm, cfg, ro);
+  run.initialise();
+  auto& dec = dynamic_cast<sph::mpi::BlockDecomposition<Dim>&>(run.decomposition());
+  sph::app::PlanOptions po;
+  po.case_file = file;
+  po.ranks = comm.size();
+  const sph::app::PlanReport plan = sph::app::make_plan(cfg, po);
+
+  sph::ParticleSet<Dim> ps = run.particles();
+  std::fill(ps.cost.begin(), ps.cost.end(), 1.0f);
+  const std::vector<double> first = dec.block_cost(ps);  // particles per block, all ranks
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    const auto k = static_cast<std::size_t>(dec.block_of(ps.x[i]));
+    ps.cost[i] = static_cast<float>(plan.second.block_particles[k] / first[k]);
+  }
+  const auto st = dec.rebalance(ps, cfg.decomposition.rebalance_trigger, false);
+  EXPECT_EQ(st.attempted, plan.second.triggered) << file;
+  EXPECT_EQ(st.changed, plan.second.adopted) << file;
+  EXPECT_EQ(dec.map(), plan.second.map) << file << ": the rebalance's map is not the plan's";
+  EXPECT_NEAR(st.imbalance_before, plan.second.imbalance_before, 1e-12) << file;
+  EXPECT_NEAR(st.imbalance_after, plan.second.imbalance_after, 1e-12) << file;
+  if (comm.size() > 1) {
+    EXPECT_TRUE(plan.second.adopted) << file << ": the wave should move the balance past the trigger";
+  }
+}
+
 TEST(Plan, DamBreakMatchesTheRun) { plan_matches_run<2>(SPLITSPH_SOURCE_DIR "/cases/dambreak.yaml"); }
 TEST(Plan, DropSplashMatchesTheRun) { plan_matches_run<2>(SPLITSPH_SOURCE_DIR "/cases/drop_splash.yaml"); }
 TEST(Plan, PeriodicLayerMatchesTheRun) {
   plan_matches_run<2>(SPLITSPH_SOURCE_DIR "/tests/cases/plan_periodic.yaml");
 }
 TEST(Plan, DamBreak3DMatchesTheRun) { plan_matches_run<3>(SPLITSPH_SOURCE_DIR "/cases/dambreak_3d.yaml"); }
+TEST(Plan, WaveRebalanceMatchesTheRun) {
+  rebalance_matches_run<2>(SPLITSPH_SOURCE_DIR "/cases/dambreak.yaml");
+}
+TEST(Plan, WaveRebalanceMatchesTheRun3D) {
+  rebalance_matches_run<3>(SPLITSPH_SOURCE_DIR "/cases/dambreak_3d.yaml");
+}
+TEST(Plan, WaveRebalanceMatchesTheRunPeriodic) {
+  rebalance_matches_run<2>(SPLITSPH_SOURCE_DIR "/tests/cases/plan_periodic.yaml");
+}
 
 }  // namespace
