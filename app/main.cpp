@@ -79,6 +79,8 @@ int main(int argc, char** argv) {
         ->add_option("--cores-per-node", plan.cores_per_node,
                      "the halo per node for each ranks-per-node x threads-per-rank filling C cores")
         ->check(CLI::Range(1, 1 << 20));
+    cmd_plan->add_flag("--no-metis", plan.no_metis,
+                       "partition as the run does when METIS fails: slabs, and rebalances that keep the map");
     cmd_plan->add_option("--nodes", plan.nodes, "nodes for --cores-per-node (default ranks / cores per node)")
         ->check(CLI::Range(1, 1 << 24));
 

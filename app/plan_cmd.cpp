@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <new>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -97,18 +98,15 @@ std::array<int, Dim> tiling(const std::string& spec, const Vec<Dim>& L) {
     return hi / lo;
   };
   for (const long long a : div) {
-    if (Dim == 2) {
-      t[0] = static_cast<int>(a);
-      t[Dim - 1] = static_cast<int>(K / a);
+    if constexpr (Dim == 2) {
+      t = {static_cast<int>(a), static_cast<int>(K / a)};
       if (const double s = score(t); s < best) best = s, k = t;
-      continue;
-    }
-    for (const long long b : div) {
-      if ((K / a) % b != 0) continue;
-      t[0] = static_cast<int>(a);
-      t[1 % Dim] = static_cast<int>(b);
-      t[Dim - 1] = static_cast<int>(K / a / b);
-      if (const double s = score(t); s < best) best = s, k = t;
+    } else {
+      for (const long long b : div) {
+        if ((K / a) % b != 0) continue;
+        t = {static_cast<int>(a), static_cast<int>(b), static_cast<int>(K / a / b)};
+        if (const double s = score(t); s < best) best = s, k = t;
+      }
     }
   }
   return k;
@@ -165,9 +163,11 @@ Planner<Dim>::Planner(const CaseConfig& cfg, const PlanOptions& opt) : cfg_(cfg)
   range_ = interaction_range<Dim>(cfg);
   tank_ = geo_.upper - geo_.lower;
   tiles_ = tiling<Dim>(opt.replicate, tank_);
-  std::int64_t copies = 1;
-  for (int d = 0; d < Dim; ++d) copies *= tiles_[static_cast<std::size_t>(d)];
-  if (copies > 100'000'000) throw ConfigError("--replicate " + opt.replicate + ": more than 1e8 copies");
+  double many = 1;
+  for (int d = 0; d < Dim; ++d) many *= tiles_[static_cast<std::size_t>(d)];
+  // An offset per copy (24 B in 3D): 1e7 copies take 240 MB.
+  if (many > 1e7) throw ConfigError("--replicate " + opt.replicate + ": more than 1e7 copies");
+  const auto copies = static_cast<std::int64_t>(many);
   for (std::int64_t c = 0; c < copies; ++c) {
     V o;
     std::int64_t r = c;
@@ -186,10 +186,6 @@ Planner<Dim>::Planner(const CaseConfig& cfg, const PlanOptions& opt) : cfg_(cfg)
     throw ConfigError(cfg.file + ": " + e.what());
   }
   parts_ = std::make_unique<mpi::BlockParts<Dim>>(*layout_, range_);
-  if (static_cast<double>(layout_->grid.count()) * parts_->per_block() > 4e9)
-    throw ConfigError(cfg.file + ": " + std::to_string(layout_->grid.count()) + " blocks of " +
-                      std::to_string(parts_->per_block()) +
-                      " parts: the plan counts particles per part in 32-bit indices, up to 4e9 of them");
 }
 
 template <int Dim>
@@ -331,9 +327,11 @@ PlanMap Planner<Dim>::partition(const Load<Dim>& l, int nparts) const {
   const auto t0 = Clock::now();
   // The run's first map (BlockDecomposition::initial_partition on rank 0);
   // its cost per particle is 1, so the particles are the cost.
-  m.map = stdout_to_stderr([&] { return mpi::first_map(layout_->grid, particles, nparts, true, &m.why); });
+  m.map = stdout_to_stderr(
+      [&] { return mpi::first_map(layout_->grid, particles, nparts, !opt_.no_metis, &m.why); });
   m.seconds = seconds_since(t0);
-  if (!m.why.empty()) m.partitioner = "slab";
+  if (!m.why.empty() || opt_.no_metis) m.partitioner = "slab";
+  if (opt_.no_metis) m.why = "--no-metis";
   m.fig = mpi::map_figures(m.map, particles, particles, nparts);
   m.owned.assign(static_cast<std::size_t>(nparts), 0.0);
   for (std::size_t k = 0; k < m.map.size(); ++k) m.owned[static_cast<std::size_t>(m.map[k])] += particles[k];
@@ -365,9 +363,10 @@ PlanSecond Planner<Dim>::second_state(Load<Dim>&& a, const PlanMap& first) const
   std::vector<int> map = first.map;
   if (s.triggered) {
     const auto t0 = Clock::now();
-    auto fresh =
-        stdout_to_stderr([&] { return mpi::rebalanced_map(layout_->grid, first.map, b, P, true, &s.why); });
+    auto fresh = stdout_to_stderr(
+        [&] { return mpi::rebalanced_map(layout_->grid, first.map, b, P, !opt_.no_metis, &s.why); });
     s.seconds = seconds_since(t0);
+    if (opt_.no_metis) s.why = "--no-metis";
     if (fresh) {
       s.adopted = true;
       map = std::move(*fresh);
@@ -442,8 +441,12 @@ PlanReport Planner<Dim>::run() {
   const double rss0 = max_rss_bytes();
   r.first = partition(a, opt_.ranks);
   r.metis_peak_bytes = std::max(0.0, max_rss_bytes() - rss0);
+  // Rank 0's peak: what every rank holds, and the partition's own (METIS's
+  // work space included, as measured here, when that is more than its graph
+  // by the containers' sizes).
   r.cube_bound = cube_bound(a.total / opt_.ranks);
   r.memory = mpi::memory_account<Dim>(layout_->grid, opt_.ranks, r.first.fig.particles.max, r.first.halo_max);
+  r.memory.root = std::max(r.memory.root, r.memory.every_rank + r.metis_peak_bytes);
   r.cores_per_node = opt_.cores_per_node;
   r.nodes = opt_.nodes > 0 ? opt_.nodes : std::max(1, opt_.ranks / std::max(1, opt_.cores_per_node));
   r.hybrid = hybrid(a, r.nodes);
@@ -673,6 +676,13 @@ int plan_main(const mpi::Comm& comm, const PlanOptions& opt) {
     // A snapshot that cannot be read is bad input; the message names the file.
     std::fprintf(stderr, "splitsph: error: %s\n", e.what());
     return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(
+        stderr,
+        "splitsph: error: %s: the plan does not fit in this machine's memory (it holds 8 B per block "
+        "and 4 B per part of a block, and METIS's graph)\n",
+        opt.case_file.c_str());
+    return kExitInternal;
   }
 }
 

@@ -4,7 +4,7 @@
 //   splitsph plan CASE.yaml --ranks N [--set key=value ...] [--json]
 //                 [--from SNAPSHOT.h5 [--then LATER.h5]] [--replicate K | AxB[xC]]
 //                 [--wave-box LOWER,UPPER] [--wave-factor F]
-//                 [--cores-per-node C [--nodes M]]
+//                 [--cores-per-node C [--nodes M]] [--no-metis]
 //
 // Builds the block grid the run of CASE on N ranks would build
 // (app/block_geometry.hpp, mpi::BlockLayout), weighs its blocks by the
@@ -43,6 +43,9 @@ struct PlanOptions {
   double wave_factor = 0;        ///< particles per particle in the wave's box; 0 = 2^dimension
   int cores_per_node = 0;        ///< > 0: the ranks-per-node x threads-per-rank table
   int nodes = 0;                 ///< for that table; 0 = max(1, ranks / cores_per_node)
+  /// What the run does when METIS fails: the slab partition, and a rebalance
+  /// that keeps the old map (for scenes whose METIS graph does not fit here).
+  bool no_metis = false;
 };
 
 /// One map of the plan and its figures.
