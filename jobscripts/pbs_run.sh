@@ -9,6 +9,9 @@
 # writes a checkpoint and exits 3, and this job resubmits itself; the next one
 # continues with --restart latest. (Torque with Moab: "#PBS -l
 # signal=USR1@300" instead of timeout.) Keep WALL equal to walltime below.
+# Ranks per node x threads per rank fill the node's cores: on a 128-core
+# node 16 x 8 (one rank per 8-core L3 domain), on a 64-core node 8 x 8
+# (docs/hpc.md, "A 64- or 128-core node").
 #PBS -N splitsph
 #PBS -l select=<NODES>:ncpus=<TASKS_PER_NODE * THREADS>:mpiprocs=<TASKS_PER_NODE>:ompthreads=<THREADS>
 #PBS -l walltime=<HH:MM:SS>

@@ -9,9 +9,14 @@
 # job resubmits itself, and the next one continues with --restart latest.
 # Leave 300 s to spare for a checkpoint write at the job's size.
 #SBATCH --job-name=splitsph
+# Ranks per node x threads per rank fill the node's cores: on a 128-core
+# node 16 x 8 (one rank per 8-core L3 domain), on a 64-core node 8 x 8;
+# docs/hpc.md "A 64- or 128-core node", and jobscripts/slurm_node_choice.sh
+# to measure the choice for your case.
 #SBATCH --nodes=<NODES>
-#SBATCH --ntasks=<TASKS>
+#SBATCH --ntasks-per-node=<RANKS PER NODE>
 #SBATCH --cpus-per-task=<THREADS>
+#SBATCH --hint=nomultithread
 #SBATCH --time=<HH:MM:SS>
 #SBATCH --account=<ACCOUNT>
 #SBATCH --signal=USR1@300
@@ -19,7 +24,7 @@
 
 CASE=cases/dambreak.yaml              # case file
 OUT=out/dambreak                      # output folder, shared by every job of the chain
-NP=$SLURM_NTASKS                      # MPI ranks (the --ntasks above)
+NP=$SLURM_NTASKS                      # MPI ranks: nodes x ranks per node
 SPLITSPH=build/splitsph               # the binary
 SCRIPT=jobscripts/slurm_run.sh        # this file, to resubmit (sbatch runs a copy of it)
 SETS=()                               # e.g. (--set refinement.mode=dynamic)
