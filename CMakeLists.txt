@@ -92,6 +92,7 @@ add_library(sph_io STATIC
   io/snapshot.cpp
   io/csv.cpp
   io/checkpoint.cpp
+  io/checksum.cpp
 )
 target_include_directories(sph_io PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(sph_io PUBLIC sph_mpi ${HDF5_C_LIBRARIES})

@@ -2,15 +2,20 @@
 // ParticleSet<2> (1,000,000 particles by default, arbitrary values), median
 // of the repeats, on however many ranks it is launched with; then dd to the
 // same folder for comparison (rank 0, through std::system).
-//   mpirun -np P bench_checkpoint [--particles N] [--repeat R] [--dir DIR] [--no-dd]
+//   mpirun -np P bench_checkpoint [--particles N] [--repeat R] [--threads T] [--dir DIR] [--no-dd]
 // Write: create + attributes + datasets + H5Fflush (MPI_File_sync, so the
 // data is on disk) + close + rename, like `dd conv=fsync`. Read: the full
 // read_checkpoint (rank 0's validation, collective open, even slabs), once
 // from the page cache ("hot") and once after evicting the file from it with
 // posix_fadvise(DONTNEED) ("cold", comparable with dd reading an evicted
 // file). The reads refill an already allocated ParticleSet (after one
-// untimed round). MB = 10^6 bytes of file. Not a test: never run by ctest.
+// untimed round). Both include the checksums (io/checksum.hpp): the write
+// computes them, the read verifies them; "checksums" times that computation
+// alone (every dataset's sum over this rank's particles, then the sum over
+// the ranks), on --threads OpenMP threads per rank (default 1, as
+// `splitsph run`). MB = 10^6 bytes of file. Not a test: never run by ctest.
 #include <fcntl.h>
+#include <omp.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -23,6 +28,7 @@
 #include <vector>
 
 #include "io/checkpoint.hpp"
+#include "io/checksum.hpp"
 #include "mpi/comm.hpp"
 #include "src/particles.hpp"
 
@@ -86,13 +92,17 @@ int main(int argc, char** argv) {
       n = std::strtoull(argv[++i], nullptr, 10);
     else if (a == "--repeat" && has_value)
       repeat = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--threads" && has_value)
+      omp_set_num_threads(std::max(1, std::atoi(argv[++i])));
     else if (a == "--dir" && has_value)
       dir = argv[++i];
     else if (a == "--no-dd")
       dd = false;
     else {
       if (comm.root())
-        std::fprintf(stderr, "usage: bench_checkpoint [--particles N] [--repeat R] [--dir DIR] [--no-dd]\n");
+        std::fprintf(
+            stderr,
+            "usage: bench_checkpoint [--particles N] [--repeat R] [--threads T] [--dir DIR] [--no-dd]\n");
       return 2;
     }
   }
@@ -129,7 +139,7 @@ int main(int argc, char** argv) {
   sph::ParticleSet<2> in;
   sph::io::write_checkpoint(comm, path, ps, st);
   (void)sph::io::read_checkpoint(comm, path, "bench", in, st.scalars);
-  std::vector<double> write_s, hot_s, cold_s;
+  std::vector<double> write_s, hot_s, cold_s, sum_s;
   bool evicted = true;
   for (int rep = 0; rep < repeat; ++rep) {
     write_s.push_back(timed(comm, [&] { sph::io::write_checkpoint(comm, path, ps, st); }));
@@ -140,6 +150,12 @@ int main(int argc, char** argv) {
         timed(comm, [&] { (void)sph::io::read_checkpoint(comm, path, "bench", in, st.scalars); }));
     if (comm.sum(static_cast<std::uint64_t>(in.n_owned)) != n)
       comm.abort("bench_checkpoint: wrong particle count read");
+    sum_s.push_back(timed(comm, [&] {
+      auto sums = sph::io::checksum::particle_checksums(ps, sph::kCheckpoint);
+      std::vector<std::uint64_t> v;
+      for (const auto& c : sums) v.push_back(c.value);
+      sph::io::checksum::sum_over_ranks(comm, v);
+    }));
   }
   const double mb = static_cast<double>(fs::file_size(path)) / 1e6;
   if (comm.root()) {
@@ -151,6 +167,8 @@ int main(int argc, char** argv) {
     std::printf("  read, hot cache %8.1f MB/s  (%.3f s)\n", mb / median(hot_s), median(hot_s));
     std::printf("  read, evicted   %8.1f MB/s  (%.3f s)%s\n", mb / median(cold_s), median(cold_s),
                 evicted ? "" : "  [posix_fadvise failed: still cached]");
+    std::printf("  checksums       %8.1f MB/s  (%.3f s, %d thread(s) per rank)\n", mb / median(sum_s),
+                median(sum_s), omp_get_max_threads());
     const auto size_mib = static_cast<long long>(mb * 1e6 / (1 << 20)) + 1;
     const std::string dd_file = (fs::path(dir) / "bench_checkpoint.dd").string();
     const std::string dd_write =

@@ -17,6 +17,7 @@
 #include <utility>
 #include <variant>
 
+#include "io/checksum.hpp"
 #include "io/snapshot.hpp"
 #include "src/version.hpp"
 
@@ -33,7 +34,11 @@ constexpr const char* kDelayVariable = kCheckpointDelayVariable;
 // of these names.
 constexpr std::string_view kLayoutAttributes[] = {"format",        "format_version", "code_version",
                                                   "case_name",     "parameters",     "dimension",
-                                                  "ranks_written", "particles"};
+                                                  "ranks_written", "particles",      "attribute_checksums"};
+/// The root attribute that holds the other root attributes' hashes, and each
+/// particle dataset's checksum attribute (format_version 5 on).
+constexpr std::string_view kAttributeChecksums = "attribute_checksums";
+constexpr std::string_view kDatasetChecksum = "checksum";
 
 std::string prefix(const std::string& path) { return "sph::io: checkpoint '" + path + "': "; }
 
@@ -76,10 +81,35 @@ class PlainFile : public Location {
   PlainFile(Id id, std::string file) : Location(std::move(id), std::move(file), "/") {}
 };
 
+/// Bytes of one element of a dataset's type.
+std::uint64_t element_bytes(ElementType t) { return t == ElementType::kUInt8 ? 1 : 8; }
+
+/// A dataset's data lies inside the file and takes the bytes its shape
+/// needs: damaged metadata can point a read anywhere, and a read past the
+/// end fails inside the collective transfer, where it cannot be agreed on.
+void check_extent(const Location& root, const Dataset& ds, const DatasetInfo& info, const std::string& path) {
+  std::uint64_t need = element_bytes(info.type);
+  for (const std::uint64_t d : info.shape) need *= d;
+  const std::uint64_t bytes = ds.storage_bytes();
+  if (bytes != need)
+    fail(path, "dataset " + in_quotes(ds.path()) + " stores " + std::to_string(bytes) + " bytes, its shape " +
+                   info.describe() + " needs " + std::to_string(need) + " (damaged metadata)");
+  if (need == 0) return;
+  const std::optional<std::uint64_t> at = ds.file_offset();
+  if (!at) fail(path, "dataset " + in_quotes(ds.path()) + " has no contiguous storage (damaged metadata?)");
+  const std::uint64_t size = root.file_size();
+  if (*at > size || need > size - *at)
+    fail(path, "dataset " + in_quotes(ds.path()) + ": its data, " + std::to_string(need) +
+                   " bytes from byte " + std::to_string(*at) + ", lies past the end of the file (" +
+                   std::to_string(size) + " bytes; damaged metadata or a truncated file)");
+}
+
 /// The particle count of a checkpoint's datasets, checked against each other
-/// and against the `particles` attribute.
+/// and against the `particles` attribute; each dataset's data inside the
+/// file; with `checksums`, each dataset's stored checksum into `stored`.
 template <int Dim>
-std::uint64_t check_datasets(const Location& root, const std::string& path) {
+std::uint64_t check_datasets(const Location& root, const std::string& path, bool checksums,
+                             std::vector<checksum::NamedChecksum>& stored) {
   if (!root.exists(kParticlesGroup)) fail(path, "missing group '/" + std::string(kParticlesGroup) + "'");
   const Group g = root.open_group(kParticlesGroup);
   std::optional<std::uint64_t> rows;
@@ -88,7 +118,8 @@ std::uint64_t check_datasets(const Location& root, const std::string& path) {
     const std::string where = g.child_path(d.name);
     if (d.optional && !g.exists(d.name)) continue;  // written only by runs that use it
     if (!g.exists(d.name)) fail(path, "missing dataset " + in_quotes(where));
-    const DatasetInfo info = g.dataset_info(d.name);
+    const Dataset ds = g.open_dataset(d.name);
+    const DatasetInfo info = ds.info();
     const bool shape_ok = d.components == 1 ? info.shape.size() == 1
                                             : info.shape.size() == 2 &&
                                                   info.shape[1] == static_cast<std::uint64_t>(d.components);
@@ -104,12 +135,63 @@ std::uint64_t check_datasets(const Location& root, const std::string& path) {
                      std::to_string(info.shape[0]) + " rows, " + in_quotes(rows_from) + " has " +
                      std::to_string(*rows));
     }
+    check_extent(root, ds, info, path);
+    if (checksums) {
+      if (!ds.has_attribute(kDatasetChecksum))
+        fail(path, "dataset " + in_quotes(where) + " has no attribute " + in_quotes(kDatasetChecksum));
+      stored.push_back({d.name, ds.read_attribute<std::uint64_t>(kDatasetChecksum)});
+    }
   }
   const auto particles = root.read_attribute<std::uint64_t>("particles");
   if (rows && particles != *rows)
     fail(path, "attribute 'particles' = " + std::to_string(particles) +
                    " disagrees with the datasets, which hold " + std::to_string(*rows) + " rows");
   return particles;
+}
+
+/// The text of attribute_checksums for the root attributes `attrs`.
+std::string attribute_checksums_text(std::vector<std::pair<std::string, AttributeValue>> attrs) {
+  std::sort(attrs.begin(), attrs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::string body;
+  for (const auto& [name, value] : attrs)
+    body += name + " " + checksum::hex(checksum::attribute_hash(name, value)) + "\n";
+  const std::string self(kAttributeChecksums);
+  return body + self + " " + checksum::hex(checksum::attribute_hash(self, body)) + "\n";
+}
+
+/// Checks every root attribute against attribute_checksums: each listed one
+/// present with its hash, none unlisted. Throws io::Error naming the first
+/// attribute that differs.
+void verify_root_attributes(const Location& root, const std::string& path) {
+  const auto text = root.read_attribute<std::string>(kAttributeChecksums);
+  const std::string self = std::string(kAttributeChecksums) + " ";
+  const std::size_t last = text.rfind(self);
+  const std::string body = last == std::string::npos ? std::string() : text.substr(0, last);
+  if (last == std::string::npos || (last > 0 && text[last - 1] != '\n') ||
+      text.substr(last) != self + checksum::hex(checksum::attribute_hash(kAttributeChecksums, body)) + "\n")
+    fail(path, "attribute " + in_quotes(kAttributeChecksums) +
+                   " fails its own checksum (the attribute was changed after the file was written)");
+  std::vector<std::string> listed;
+  for (std::size_t at = 0; at < body.size();) {
+    const std::size_t end = body.find('\n', at), space = body.find(' ', at);
+    if (end == std::string::npos || space == std::string::npos || space > end)
+      fail(path, "attribute " + in_quotes(kAttributeChecksums) + " is malformed");
+    const std::string name = body.substr(at, space - at), stored = body.substr(space + 1, end - space - 1);
+    at = end + 1;
+    listed.push_back(name);
+    if (!root.has_attribute(name))
+      fail(path, "attribute " + in_quotes(name) + " is missing (" + std::string(kAttributeChecksums) +
+                     " lists it: removed or renamed after the file was written)");
+    const std::string computed =
+        checksum::hex(checksum::attribute_hash(name, root.read_attribute_value(name)));
+    if (computed != stored)
+      fail(path, "attribute " + in_quotes(name) + " fails its checksum (stored " + stored +
+                     ", its value gives " + computed + "): changed after the file was written");
+  }
+  for (const std::string& name : root.attribute_names())
+    if (name != kAttributeChecksums && std::find(listed.begin(), listed.end(), name) == listed.end())
+      fail(path, "attribute " + in_quotes(name) + " is not in " + in_quotes(kAttributeChecksums) +
+                     ": added or renamed after the file was written");
 }
 
 /// format_version, read first: a newer layout may well lack the others.
@@ -122,7 +204,8 @@ int check_format_version(const Location& root, const std::string& path) {
                                                        : std::string("(unknown)")) +
                    ", this splitsph " + std::string(sph::version()) + " reads format_version " +
                    std::to_string(kCheckpointFormatVersion) + " (and the older " +
-                   std::to_string(kOldestCheckpointFormatVersion) + ") only");
+                   std::to_string(kOldestCheckpointFormatVersion) + " to " +
+                   std::to_string(kCheckpointFormatVersion - 1) + ") only");
   return version;
 }
 
@@ -142,23 +225,38 @@ std::vector<CheckpointScalar> read_scalars(const Location& root, const std::stri
   return out;
 }
 
-/// Checks everything read_checkpoint() promises to check, in the order a
-/// reader would want to hear about it, and returns the stored state (the
-/// scalars `wanted`) and the particle count. Only reads metadata; throws
+/// What check_checkpoint() found: the stored state, the particle count, and
+/// each dataset's stored checksum (empty for a format without them).
+struct Checked {
+  CheckpointState st;
+  std::uint64_t particles = 0;
+  std::vector<checksum::NamedChecksum> stored;
+};
+
+/// Checks everything read_checkpoint() promises to check before the read, in
+/// the order a reader would want to hear about it (the checksums of the root
+/// attributes first: a damaged value is reported as damage, not as another
+/// case or format), and returns what it found. Only reads metadata; throws
 /// io::Error naming `path`. Compatibility: see the header.
 template <int Dim>
-CheckpointState check_checkpoint(const Location& root, const std::string& path,
-                                 const std::string& expected_case,
-                                 const std::vector<CheckpointScalar>& wanted, std::uint64_t& particles) {
+Checked check_checkpoint(const Location& root, const std::string& path, const std::string& expected_case,
+                         const std::vector<CheckpointScalar>& wanted) {
+  Checked r;
+  CheckpointState& st = r.st;
+  st.verified = root.has_attribute(kAttributeChecksums);
+  if (st.verified) verify_root_attributes(root, path);
   if (!root.has_attribute("format")) fail(path, "missing attribute 'format': not a splitsph checkpoint");
   const auto format = root.read_attribute<std::string>("format");
   if (format != kFormat)
     fail(path, "not a splitsph checkpoint: attribute 'format' is " + in_quotes(format) + ", expected " +
                    in_quotes(kFormat));
-  CheckpointState st;
   st.format_version = check_format_version(root, path);
   for (const std::string_view name : kLayoutAttributes)
-    if (!root.has_attribute(name)) fail(path, "missing attribute " + in_quotes(name));
+    if (name != kAttributeChecksums && !root.has_attribute(name))
+      fail(path, "missing attribute " + in_quotes(name));
+  if (st.format_version >= kFirstChecksummedFormatVersion && !st.verified)
+    fail(path, "missing attribute " + in_quotes(kAttributeChecksums) + " (format_version " +
+                   std::to_string(st.format_version) + " always has it)");
   const int dim = root.read_attribute<int>("dimension");
   if (dim != Dim)
     fail(path, "dimension " + std::to_string(dim) + " (a " + std::to_string(dim) +
@@ -171,8 +269,8 @@ CheckpointState check_checkpoint(const Location& root, const std::string& path,
   st.code_version = root.read_attribute<std::string>("code_version");
   (void)root.read_attribute<int>("ranks_written");  // any rank count may read it; checked for its type
   st.scalars = read_scalars(root, path, st.format_version, wanted);
-  particles = check_datasets<Dim>(root, path);
-  return st;
+  r.particles = check_datasets<Dim>(root, path, st.verified, r.stored);
+  return r;
 }
 
 /// The scalars' names are unique and none is a layout attribute's (the same
@@ -216,12 +314,41 @@ std::string precheck(const std::string& path, const std::string& expected_case,
                                        : "damaged HDF5 file, cannot be opened") +
                      (detail.empty() ? "" : ": HDF5 says: " + detail));
     }
-    std::uint64_t particles = 0;
-    (void)check_checkpoint<Dim>(*file, path, expected_case, wanted, particles);
+    (void)check_checkpoint<Dim>(*file, path, expected_case, wanted);
   } catch (const Error& e) {
-    return e.what();
+    // Our own checks name the file; an HDF5 call that failed on the file's
+    // metadata says so first.
+    const std::string what = e.what();
+    if (what.starts_with(prefix(path))) return what;
+    constexpr std::string_view io = "sph::io: ";
+    return prefix(path) + "damaged HDF5 file, its metadata cannot be read: " +
+           (what.starts_with(io) ? what.substr(io.size()) : what);
   }
   return {};
+}
+
+/// Collective. Compares each dataset's checksum over the slabs just read
+/// into `ps` with the stored one; throws the same io::Error on every rank
+/// for the first that differs (in the field list's order: id first, whose
+/// damage changes every dataset's sum).
+template <int Dim>
+void verify_datasets(const mpi::Comm& comm, const std::string& path, const ParticleSet<Dim>& ps,
+                     const std::vector<checksum::NamedChecksum>& stored) {
+  std::vector<checksum::NamedChecksum> sums = checksum::particle_checksums(ps, kCheckpoint);
+  std::vector<std::uint64_t> v;
+  for (const auto& s : sums) v.push_back(s.value);
+  checksum::sum_over_ranks(comm, v);
+  for (std::size_t i = 0; i < sums.size(); ++i) {
+    const auto it = std::find_if(stored.begin(), stored.end(),
+                                 [&](const checksum::NamedChecksum& s) { return s.name == sums[i].name; });
+    if (it == stored.end()) continue;  // an optional field the file does not hold (read as zeros)
+    if (it->value != v[i])
+      throw Error(prefix(path) + "dataset " +
+                      in_quotes("/" + std::string(kParticlesGroup) + "/" + sums[i].name) +
+                      " fails its checksum (stored " + checksum::hex(it->value) + ", its data gives " +
+                      checksum::hex(v[i]) + "): its data changed after the file was written",
+                  true);
+  }
 }
 
 /// Seconds to sleep inside write_checkpoint (fault injection), 0 if unset.
@@ -306,22 +433,43 @@ void write_checkpoint(const mpi::Comm& comm, const std::string& path, const Part
   const std::string tmp = path + ".tmp";
   create_parent_directories(comm, path);
   const std::uint64_t particles = comm.sum(static_cast<std::uint64_t>(ps.n_owned));
+  // The root attributes as the reader reads them back (an int as int64),
+  // so that their hashes in attribute_checksums are the reader's.
+  std::vector<std::pair<std::string, AttributeValue>> attrs = {
+      {"format", std::string(kFormat)},
+      {"format_version", std::int64_t{kCheckpointFormatVersion}},
+      {"code_version", st.code_version.empty() ? std::string(sph::version()) : st.code_version},
+      {"case_name", st.case_name},
+      {"parameters", st.parameters},
+      {"dimension", std::int64_t{Dim}},
+      {"ranks_written", std::int64_t{comm.size()}},
+      {"particles", particles}};
+  for (const CheckpointScalar& sc : st.scalars)
+    attrs.emplace_back(sc.name, std::visit([](auto v) { return AttributeValue(v); }, sc.value));
+  // Each dataset's checksum: this rank's rows, summed over the ranks.
+  std::vector<checksum::NamedChecksum> sums = checksum::particle_checksums(ps, kCheckpoint);
+  {
+    std::vector<std::uint64_t> v;
+    for (const auto& c : sums) v.push_back(c.value);
+    checksum::sum_over_ranks(comm, v);
+    for (std::size_t i = 0; i < v.size(); ++i) sums[i].value = v[i];
+  }
   try {
     File file = File::create(comm, tmp);
-    file.write_attribute("format", kFormat);
-    file.write_attribute("format_version", kCheckpointFormatVersion);
-    file.write_attribute("code_version",
-                         st.code_version.empty() ? std::string(sph::version()) : st.code_version);
-    file.write_attribute("case_name", st.case_name);
-    file.write_attribute("parameters", st.parameters);
-    file.write_attribute("dimension", Dim);
-    file.write_attribute("ranks_written", comm.size());
-    file.write_attribute("particles", particles);
-    for (const CheckpointScalar& sc : st.scalars)
-      std::visit([&](auto v) { file.write_attribute(sc.name, v); }, sc.value);
+    for (const auto& [name, value] : attrs)
+      std::visit(
+          [&]<class T>(const T& v) {
+            if constexpr (std::is_same_v<T, std::int64_t>)
+              file.write_attribute(name, static_cast<int>(v));  // small: format_version, dimension, ranks
+            else
+              file.write_attribute(name, v);
+          },
+          value);
+    file.write_attribute(kAttributeChecksums, attribute_checksums_text(attrs));
     {
       const Group g = file.create_group(kParticlesGroup);
       write_particle_fields(g, comm, ps, kCheckpoint);
+      for (const auto& c : sums) g.open_dataset(c.name).write_attribute(kDatasetChecksum, c.value);
     }
     if (delay > 0) {
       if (comm.root())
@@ -360,12 +508,11 @@ CheckpointState read_checkpoint(const mpi::Comm& comm, const std::string& path,
   // 2. Collective open and read. Each rank repeats the (metadata-only) checks
   //    to get the state; the ranks agree before the collective reads.
   std::optional<File> file;
-  CheckpointState st;
-  std::uint64_t particles = 0;
+  Checked c;
   std::string error;
   try {
     file.emplace(File::open(comm, path));
-    st = check_checkpoint<Dim>(*file, path, expected_case, scalars, particles);
+    c = check_checkpoint<Dim>(*file, path, expected_case, scalars);
   } catch (const Error& e) {
     error = e.what();
   }
@@ -375,7 +522,7 @@ CheckpointState read_checkpoint(const mpi::Comm& comm, const std::string& path,
   }
   error.clear();
   try {
-    const Slab slab = even_slab(comm, particles);
+    const Slab slab = even_slab(comm, c.particles);
     {
       const Group g = file->open_group(kParticlesGroup);
       read_particle_fields(g, comm, ps, kCheckpoint, slab.begin, slab.end());
@@ -388,7 +535,17 @@ CheckpointState read_checkpoint(const mpi::Comm& comm, const std::string& path,
     if (error.empty()) error = prefix(path) + "reading failed on another rank";
     throw Error(error, true);
   }
-  return st;
+  // 3. The datasets' checksums: every rank's slab, summed over the ranks.
+  //    The sums and the stored values are the same on every rank, and so is
+  //    the verdict.
+  if (c.st.verified) verify_datasets(comm, path, ps, c.stored);
+  return c.st;
+}
+
+std::vector<std::string> checkpoint_files(const std::string& dir) {
+  std::vector<std::string> r;
+  for (auto& [number, path] : numbered_checkpoints(dir)) r.push_back(std::move(path));
+  return r;
 }
 
 std::string latest_checkpoint(const std::string& dir) {

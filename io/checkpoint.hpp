@@ -9,10 +9,22 @@
 //   /                     attributes: format ("splitsph-checkpoint"),
 //                         format_version (int), code_version, case_name,
 //                         parameters (resolved case, YAML text), dimension,
-//                         ranks_written, particles (uint64), and the caller's
+//                         ranks_written, particles (uint64), the caller's
 //                         scalars (CheckpointState::scalars: one float64 or
-//                         uint64 attribute each, under its own name)
-//   /particles/<field>    every kCheckpoint field of ParticleSet
+//                         uint64 attribute each, under its own name), and
+//                         attribute_checksums (text: a line "NAME 0xHASH" per
+//                         other root attribute, sorted by name, then
+//                         "attribute_checksums 0xHASH" of the lines before)
+//   /particles/<field>    every kCheckpoint field of ParticleSet, with the
+//                         attribute checksum (uint64): io/checksum.hpp
+//
+// Verification (format_version 5 on): every root attribute against its
+// line, none missing and none added; every dataset's data lies inside the
+// file and has the size its shape needs; after the read, every dataset's
+// checksum, summed over the ranks' slabs (so any rank count verifies a file
+// written on any other). A mismatch is an io::Error naming the file and the
+// attribute or dataset, agreed on every rank. Older formats carry no
+// checksums: they are read unverified (CheckpointState::verified false).
 //
 // The io layer does not know what the scalars mean: the run passes them as
 // a list of names and values (app/run_state.hpp holds the run's list and
@@ -47,8 +59,11 @@ namespace sph::io {
 
 /// 2: waves, ..., mass_left added; 3: merging; 4: the run's scalars named as
 /// in run.json (time -> simulated_time, step -> steps, waves ->
-/// refinement_waves, particles_moved -> particles_moved_by_rebalance).
-inline constexpr int kCheckpointFormatVersion = 4;
+/// refinement_waves, particles_moved -> particles_moved_by_rebalance); 5:
+/// checksums (attribute_checksums, each dataset's checksum).
+inline constexpr int kCheckpointFormatVersion = 5;
+/// The first format_version with checksums.
+inline constexpr int kFirstChecksummedFormatVersion = 5;
 /// The oldest format_version read_checkpoint() still reads (its scalars by
 /// their format3_name).
 inline constexpr int kOldestCheckpointFormatVersion = 3;
@@ -73,6 +88,9 @@ struct CheckpointState {
   std::string code_version;
   std::vector<CheckpointScalar> scalars;          ///< names unique, none a layout attribute above
   int format_version = kCheckpointFormatVersion;  ///< read_checkpoint(): the file's
+  /// read_checkpoint(): the file carried checksums and they all matched
+  /// (false for a format without them, which is read unverified).
+  bool verified = false;
 };
 
 /// Collective. Writes `path` (via path + ".tmp" and a rename on rank 0),
@@ -86,11 +104,12 @@ template <int Dim>
 void write_checkpoint(const mpi::Comm& comm, const std::string& path, const ParticleSet<Dim>& ps,
                       const CheckpointState& st);
 
-/// Collective. Validates the file (format, format_version, dimension,
-/// case_name == expected_case, every scalar of `scalars` present with its
-/// type, every dataset present with the right shape and type, counts
-/// consistent) and reads an even slab of the particles into `ps` (owned
-/// entries only). `scalars` names the scalars to read and their types (the
+/// Collective. Validates the file (its root attributes' checksums, format,
+/// format_version, dimension, case_name == expected_case, every scalar of
+/// `scalars` present with its type, every dataset present with the right
+/// shape and type and its data inside the file, counts consistent), reads an
+/// even slab of the particles into `ps` (owned entries only) and verifies
+/// every dataset's checksum. `scalars` names the scalars to read and their types (the
 /// values are ignored); the result holds them in the same order with the
 /// file's values. Throws io::Error naming the file and what is wrong, on
 /// every rank (never a hang on some ranks): rank 0 checks the file alone
@@ -100,6 +119,11 @@ template <int Dim>
 CheckpointState read_checkpoint(const mpi::Comm& comm, const std::string& path,
                                 const std::string& expected_case, ParticleSet<Dim>& ps,
                                 const std::vector<CheckpointScalar>& scalars);
+
+/// Every checkpoint_<digits>.h5 in `dir` (regular files; *.tmp and other
+/// names ignored), newest (highest number) first, as dir/name; empty if none
+/// or no such folder. No check of their contents. Plain file system, no MPI.
+std::vector<std::string> checkpoint_files(const std::string& dir);
 
 /// "checkpoint_NNNNNN.h5" (at least six digits) for checkpoint number `index`.
 std::string checkpoint_name(std::uint64_t index);

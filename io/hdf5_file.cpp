@@ -273,6 +273,17 @@ DatasetInfo Dataset::info() const {
   return r;
 }
 
+std::optional<std::uint64_t> Dataset::file_offset() const {
+  const haddr_t at = H5Dget_offset(hid());
+  if (at == HADDR_UNDEF) {
+    H5Eclear2(H5E_DEFAULT);  // not an error: no contiguous storage
+    return std::nullopt;
+  }
+  return static_cast<std::uint64_t>(at);
+}
+
+std::uint64_t Dataset::storage_bytes() const { return H5Dget_storage_size(hid()); }
+
 std::uint64_t Dataset::row_size() const {
   const auto d = space().dims();
   if (d.empty()) fail_plain(file_, q(path_), "is a scalar dataset, expected rows");
@@ -403,13 +414,20 @@ Dataset Location::open_dataset(std::string_view name) const {
 
 DatasetInfo Location::dataset_info(std::string_view name) const { return open_dataset(name).info(); }
 
+std::uint64_t Location::file_size() const {
+  Id file(check(H5Iget_file_id(hid()), file_, q(path_), "get the file of"), H5Fclose);
+  hsize_t size = 0;
+  check(H5Fget_filesize(file.get(), &size), file_, q(path_), "get the size of the file of");
+  return size;
+}
+
 namespace {
 
-std::string attr_object(const Location& loc, std::string_view name) {
+std::string attr_object(const Object& loc, std::string_view name) {
   return "attribute " + q(name) + " of " + q(loc.path());
 }
 
-void write_attr(const Location& loc, std::string_view name, hid_t ftype, hid_t mtype, const void* buf) {
+void write_attr(const Object& loc, std::string_view name, hid_t ftype, hid_t mtype, const void* buf) {
   const std::string n(name), obj = attr_object(loc, name);
   if (check(H5Aexists(loc.hid(), n.c_str()), loc.file_name(), obj, "check existence of") > 0)
     check(H5Adelete(loc.hid(), n.c_str()), loc.file_name(), obj, "delete old");
@@ -423,16 +441,16 @@ void write_attr(const Location& loc, std::string_view name, hid_t ftype, hid_t m
 
 }  // namespace
 
-void Location::write_attribute(std::string_view name, double value) const {
+void Object::write_attribute(std::string_view name, double value) const {
   write_attr(*this, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value);
 }
-void Location::write_attribute(std::string_view name, std::uint64_t value) const {
+void Object::write_attribute(std::string_view name, std::uint64_t value) const {
   write_attr(*this, name, H5T_STD_U64LE, H5T_NATIVE_UINT64, &value);
 }
-void Location::write_attribute(std::string_view name, int value) const {
+void Object::write_attribute(std::string_view name, int value) const {
   write_attr(*this, name, H5T_STD_I32LE, H5T_NATIVE_INT, &value);
 }
-void Location::write_attribute(std::string_view name, std::string_view value) const {
+void Object::write_attribute(std::string_view name, std::string_view value) const {
   const std::string obj = attr_object(*this, name);
   Id type(check(H5Tcopy(H5T_C_S1), file_, obj, "copy string type for"), H5Tclose);
   check(H5Tset_size(type.get(), value.size() + 1), file_, obj, "set string size of");
@@ -442,13 +460,13 @@ void Location::write_attribute(std::string_view name, std::string_view value) co
   write_attr(*this, name, type.get(), type.get(), buf.c_str());
 }
 
-bool Location::has_attribute(std::string_view name) const {
+bool Object::has_attribute(std::string_view name) const {
   const std::string n(name);
   return check(H5Aexists(hid(), n.c_str()), file_, attr_object(*this, name), "check existence of") > 0;
 }
 
 template <class T>
-T Location::read_attribute(std::string_view name) const {
+T Object::read_attribute(std::string_view name) const {
   const std::string n(name), obj = attr_object(*this, name);
   if (!has_attribute(name)) fail_plain(file_, obj, "not found");
   Id attr(check(H5Aopen(hid(), n.c_str(), H5P_DEFAULT), file_, obj, "open"), H5Aclose);
@@ -495,10 +513,48 @@ T Location::read_attribute(std::string_view name) const {
   }
 }
 
-template double Location::read_attribute<double>(std::string_view) const;
-template std::uint64_t Location::read_attribute<std::uint64_t>(std::string_view) const;
-template int Location::read_attribute<int>(std::string_view) const;
-template std::string Location::read_attribute<std::string>(std::string_view) const;
+template double Object::read_attribute<double>(std::string_view) const;
+template std::uint64_t Object::read_attribute<std::uint64_t>(std::string_view) const;
+template int Object::read_attribute<int>(std::string_view) const;
+template std::int64_t Object::read_attribute<std::int64_t>(std::string_view) const;
+template std::string Object::read_attribute<std::string>(std::string_view) const;
+
+std::vector<std::string> Object::attribute_names() const {
+  std::vector<std::string> names;
+  auto collect = [](hid_t, const char* name, const H5A_info_t*, void* out) -> herr_t {
+    static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+    return 0;
+  };
+  hsize_t at = 0;
+  check(H5Aiterate2(hid(), H5_INDEX_NAME, H5_ITER_INC, &at, collect, &names), file_, q(path_),
+        "list the attributes of");
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+AttributeValue Object::read_attribute_value(std::string_view name) const {
+  const std::string n(name), obj = attr_object(*this, name);
+  H5T_class_t cls = H5T_NO_CLASS;
+  bool is_signed = false;
+  {
+    if (!has_attribute(name)) fail_plain(file_, obj, "not found");
+    Id attr(check(H5Aopen(hid(), n.c_str(), H5P_DEFAULT), file_, obj, "open"), H5Aclose);
+    Id type(check(H5Aget_type(attr.get()), file_, obj, "get type of"), H5Tclose);
+    cls = H5Tget_class(type.get());
+    is_signed = cls == H5T_INTEGER && H5Tget_sign(type.get()) == H5T_SGN_2;
+  }
+  switch (cls) {
+    case H5T_STRING:
+      return read_attribute<std::string>(name);
+    case H5T_FLOAT:
+      return read_attribute<double>(name);
+    case H5T_INTEGER:
+      if (is_signed) return read_attribute<std::int64_t>(name);
+      return read_attribute<std::uint64_t>(name);
+    default:
+      fail_plain(file_, obj, "is neither a number nor a string");
+  }
+}
 
 // --- File ----------------------------------------------------------------------
 

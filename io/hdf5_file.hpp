@@ -17,11 +17,13 @@
 
 #include <concepts>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "mpi/comm.hpp"
@@ -133,55 +135,20 @@ class Dataspace {
   Id id_;
 };
 
-class Dataset {
- public:
-  hid_t hid() const { return id_.get(); }
-  const std::string& path() const { return path_; }
-  const std::string& file_name() const { return file_; }
-  DatasetInfo info() const;
-  Dataspace space() const;
-
-  /// Collective. This rank's rows [begin, begin + data.size() / row_size),
-  /// row-major, row_size = product of the dataset's dims after the first.
-  /// The element type must match the dataset's (no conversion).
-  template <Element T>
-  void write_rows(std::uint64_t begin, std::span<const T> data) const;
-  /// Collective. Reads rows [begin, begin + out.size() / row_size) into out.
-  template <Element T>
-  void read_rows(std::uint64_t begin, std::span<T> out) const;
-
-  Dataset(Id id, std::string file, std::string path)
-      : id_(std::move(id)), file_(std::move(file)), path_(std::move(path)) {}
-
- private:
-  std::uint64_t row_size() const;
-  Id id_;
-  std::string file_;
-  std::string path_;
-};
-
 class Group;
 
-/// A file's root group or a group: where datasets, groups and attributes live.
-class Location {
+/// A scalar attribute's value as stored: signed integers as int64, unsigned
+/// ones as uint64, floats as double, strings as text.
+using AttributeValue = std::variant<std::int64_t, std::uint64_t, double, std::string>;
+
+/// An HDF5 object that carries attributes: a file's root group, a group or a
+/// dataset.
+class Object {
  public:
   hid_t hid() const { return id_.get(); }
   const std::string& file_name() const { return file_; }
-  /// Absolute path inside the file ("/", "/particles").
+  /// Absolute path inside the file ("/", "/particles", "/particles/id").
   const std::string& path() const { return path_; }
-  /// Absolute path of the child `name`.
-  std::string child_path(std::string_view name) const;
-
-  /// True if a link `name` (may contain '/') exists below this location.
-  bool exists(std::string_view name) const;
-  Group create_group(std::string_view name) const;
-  Group open_group(std::string_view name) const;
-
-  /// Creates a dataset of `type` with `shape` (1D: {N}; rows of k: {N, k}).
-  Dataset create_dataset(std::string_view name, ElementType type, std::span<const std::uint64_t> shape) const;
-  /// Throws if `name` does not exist or is not a dataset.
-  Dataset open_dataset(std::string_view name) const;
-  DatasetInfo dataset_info(std::string_view name) const;
 
   /// Scalar attributes; writing replaces an existing attribute of that name.
   void write_attribute(std::string_view name, double value) const;
@@ -196,13 +163,68 @@ class Location {
   /// as any integer T whose range holds the value, float only as double.
   template <class T>
   T read_attribute(std::string_view name) const;
+  /// The names of this object's attributes, sorted.
+  std::vector<std::string> attribute_names() const;
+  /// A scalar attribute of any number type or a string, as stored (an
+  /// attribute of another class or with more than one value throws).
+  AttributeValue read_attribute_value(std::string_view name) const;
 
  protected:
-  Location(Id id, std::string file, std::string path)
+  Object(Id id, std::string file, std::string path)
       : id_(std::move(id)), file_(std::move(file)), path_(std::move(path)) {}
   Id id_;
   std::string file_;
   std::string path_;
+};
+
+class Dataset : public Object {
+ public:
+  DatasetInfo info() const;
+  Dataspace space() const;
+  /// Where a contiguous dataset's data starts in the file (bytes), or nothing
+  /// when it has no contiguous storage (chunked, compact, not allocated).
+  std::optional<std::uint64_t> file_offset() const;
+  /// Bytes of the file the dataset's data takes.
+  std::uint64_t storage_bytes() const;
+
+  /// Collective. This rank's rows [begin, begin + data.size() / row_size),
+  /// row-major, row_size = product of the dataset's dims after the first.
+  /// The element type must match the dataset's (no conversion).
+  template <Element T>
+  void write_rows(std::uint64_t begin, std::span<const T> data) const;
+  /// Collective. Reads rows [begin, begin + out.size() / row_size) into out.
+  template <Element T>
+  void read_rows(std::uint64_t begin, std::span<T> out) const;
+
+  Dataset(Id id, std::string file, std::string path)
+      : Object(std::move(id), std::move(file), std::move(path)) {}
+
+ private:
+  std::uint64_t row_size() const;
+};
+
+/// A file's root group or a group: where datasets, groups and attributes live.
+class Location : public Object {
+ public:
+  /// Absolute path of the child `name`.
+  std::string child_path(std::string_view name) const;
+
+  /// True if a link `name` (may contain '/') exists below this location.
+  bool exists(std::string_view name) const;
+  Group create_group(std::string_view name) const;
+  Group open_group(std::string_view name) const;
+
+  /// Creates a dataset of `type` with `shape` (1D: {N}; rows of k: {N, k}).
+  Dataset create_dataset(std::string_view name, ElementType type, std::span<const std::uint64_t> shape) const;
+  /// Throws if `name` does not exist or is not a dataset.
+  Dataset open_dataset(std::string_view name) const;
+  DatasetInfo dataset_info(std::string_view name) const;
+  /// The size of the file this location is in (bytes, as HDF5 sees it).
+  std::uint64_t file_size() const;
+
+ protected:
+  Location(Id id, std::string file, std::string path)
+      : Object(std::move(id), std::move(file), std::move(path)) {}
 };
 
 class Group : public Location {

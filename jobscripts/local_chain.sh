@@ -81,7 +81,7 @@ b=$(ls "$OUT"/checkpoints/checkpoint_*.h5 | tail -1)
 echo "local_chain: $((k + 1)) jobs, $((SECONDS - start)) s; comparing $a and $b"
 # Each stopped job also writes a snapshot of its last state (off the
 # schedule), so the snapshot numbering differs too.
-/usr/bin/python3 tools/compare_snapshots.py "$a" "$b" --ignore-attrs ranks_written refine_seconds \
+/usr/bin/python3 tools/compare_snapshots.py "$a" "$b" --ignore-attrs attribute_checksums ranks_written refine_seconds \
   snapshot_index last_snapshot_time \
   rebalance_seconds rebalances particles_moved_by_rebalance checkpoint_index last_rebalance_imbalance_before \
   last_rebalance_imbalance_after last_rebalance_seconds last_rebalance_moved || fail "final states differ"

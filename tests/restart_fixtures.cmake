@@ -18,8 +18,9 @@
 set(SPLITSPH_RESTART_DIR ${CMAKE_CURRENT_BINARY_DIR}/restart)
 # Differ legitimately: how many ranks wrote, wall-clock seconds, and the
 # decomposition's counters (the 1-rank reference never rebalances), and the
-# checkpoint's own number (the reference writes one checkpoint, the others two).
-set(SPLITSPH_RESTART_IGNORED_ATTRS ranks_written refine_seconds rebalance_seconds rebalances particles_moved_by_rebalance
+# checkpoint's own number (the reference writes one checkpoint, the others two),
+# and the attributes' checksums, which cover these.
+set(SPLITSPH_RESTART_IGNORED_ATTRS attribute_checksums ranks_written refine_seconds rebalance_seconds rebalances particles_moved_by_rebalance
     checkpoint_index last_rebalance_imbalance_before last_rebalance_imbalance_after last_rebalance_seconds
     last_rebalance_moved merge_seconds)
 

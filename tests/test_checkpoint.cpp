@@ -10,6 +10,7 @@
 #include <hdf5.h>
 
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -26,6 +27,7 @@
 #include <vector>
 
 #include "io/checkpoint.hpp"
+#include "io/checksum.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/snapshot.hpp"
 #include "mpi/comm.hpp"
@@ -198,19 +200,78 @@ void write_good(const std::string& path) {
   io::write_checkpoint(comm(), path, make_set<Dim>(), make_state());
 }
 
-/// Opens `path` read-write on all ranks, applies f, closes.
-void modify(const std::string& path, const std::function<void(io::File&)>& f) {
-  io::File file = io::File::open(comm(), path, io::Access::kReadWrite);
-  f(file);
-  file.close();
-}
-
 /// Rank 0 only, between barriers (the other ranks have finished looking at
 /// the files before, and see the change after).
 void on_root(const std::function<void()>& f) {
   comm().barrier();
   if (comm().root()) f();
   comm().barrier();
+}
+
+/// Rewrites attribute_checksums for the root attributes as they are now
+/// (what a writer of the changed file would have written; the format of
+/// io/checkpoint.hpp), so that a test reaches the check behind the checksums.
+void reseal(const io::File& f) {
+  if (!f.has_attribute("attribute_checksums")) return;
+  std::string body;
+  for (const std::string& name : f.attribute_names())
+    if (name != "attribute_checksums")
+      body += name + " " +
+              io::checksum::hex(io::checksum::attribute_hash(name, f.read_attribute_value(name))) + "\n";
+  f.write_attribute("attribute_checksums",
+                    body + "attribute_checksums " +
+                        io::checksum::hex(io::checksum::attribute_hash("attribute_checksums", body)) + "\n");
+}
+
+/// Opens `path` read-write on all ranks, applies f, closes; `sealed`: then
+/// rewrites attribute_checksums (reseal), else the change stays visible to
+/// the checksums.
+void modify(const std::string& path, const std::function<void(io::File&)>& f, bool sealed = true) {
+  io::File file = io::File::open(comm(), path, io::Access::kReadWrite);
+  f(file);
+  if (sealed) reseal(file);
+  file.close();
+}
+
+/// Removes every checksum (attribute_checksums, each dataset's checksum) and
+/// sets format_version: what a writer of an older format wrote.
+template <int Dim = 2>
+void to_unchecksummed(const std::string& path, int version) {
+  modify(
+      path,
+      [&](io::File& f) {
+        ASSERT_GE(H5Adelete(f.hid(), "attribute_checksums"), 0);
+        const io::Group g = f.open_group("particles");
+        for (const auto& d : io::particle_datasets<Dim>(sph::kCheckpoint))
+          if (g.exists(d.name)) {
+            ASSERT_GE(H5Adelete_by_name(g.hid(), d.name.c_str(), "checksum", H5P_DEFAULT), 0) << d.name;
+          }
+        f.write_attribute("format_version", version);
+      },
+      false);
+}
+
+/// XORs byte `k` of dataset /particles/<name>'s data in the file with `mask`
+/// (rank 0, through the file system: damage after the file was written).
+void damage_data(const std::string& path, const std::string& name, std::uint64_t k, unsigned char mask) {
+  std::uint64_t at = 0;
+  {
+    const io::File file = io::File::open(comm(), path);
+    const io::Dataset ds = file.open_group("particles").open_dataset(name);
+    ASSERT_TRUE(ds.file_offset().has_value());
+    ASSERT_LT(k, ds.storage_bytes());
+    at = *ds.file_offset() + k;
+  }
+  on_root([&] {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(static_cast<std::streamoff>(at));
+    char c = 0;
+    f.read(&c, 1);
+    c = static_cast<char>(static_cast<unsigned char>(c) ^ mask);
+    f.seekp(static_cast<std::streamoff>(at));
+    f.write(&c, 1);
+    ASSERT_TRUE(f.good());
+  });
 }
 
 /// Replaces /particles/<name> by `rows` rows of `components` values of type T.
@@ -359,15 +420,16 @@ TEST(BadCheckpoint, OtherFormatVersion) {
     expect_io_error([&] { read(path); },
                     {path, "format_version " + std::to_string(v) + " written by splitsph 7.0.0",
                      "reads format_version " + std::to_string(io::kCheckpointFormatVersion) +
-                         " (and the older " + std::to_string(io::kOldestCheckpointFormatVersion) + ") only"});
+                         " (and the older " + std::to_string(io::kOldestCheckpointFormatVersion) + " to " +
+                         std::to_string(io::kCheckpointFormatVersion - 1) + ") only"});
   }
 }
 
 /// Makes a checkpoint written now look like one of format_version 3: the
 /// scalars that had other names get them back.
 void to_format_3(const std::string& path) {
+  to_unchecksummed(path, 3);
   modify(path, [](io::File& f) {
-    f.write_attribute("format_version", 3);
     for (const auto& sc : make_state().scalars) {
       if (!sc.format3_name.empty()) {
         ASSERT_GE(H5Arename(f.hid(), sc.name.c_str(), sc.format3_name.c_str()), 0) << sc.name;
@@ -383,14 +445,27 @@ TEST(Checkpoint, ReadsFormat3UnderTheFormerNames) {
   to_format_3(path);
   const io::CheckpointState back = read(path);
   EXPECT_EQ(back.format_version, 3);
+  EXPECT_FALSE(back.verified);            // no checksums to verify
   expect_same_state(back, make_state());  // under today's names
+}
+
+TEST(Checkpoint, ReadsFormat4Unverified) {
+  static_assert(io::kCheckpointFormatVersion == 5 && io::kFirstChecksummedFormatVersion == 5);
+  const std::string path = scratch("format_4.h5");
+  write_good<2>(path);
+  EXPECT_TRUE(read(path).verified);
+  to_unchecksummed(path, 4);
+  const io::CheckpointState back = read(path);
+  EXPECT_EQ(back.format_version, 4);
+  EXPECT_FALSE(back.verified);
+  expect_same_state(back, make_state());
 }
 
 TEST(BadCheckpoint, Format3NeedsTheFormerNames) {
   // format_version 3 with today's names is not what a version 3 wrote.
   const std::string path = scratch("format_3_new_names.h5");
   write_good<2>(path);
-  modify(path, [](io::File& f) { f.write_attribute("format_version", 3); });
+  to_unchecksummed(path, 3);
   expect_io_error([&] { read(path); }, {path, "missing attribute 'time'"});
 }
 
@@ -506,6 +581,163 @@ TEST(BadCheckpoint, ErrorIsTheSameOnEveryRank) {
   }
   EXPECT_EQ(comm().broadcast(what), what);
   EXPECT_NE(what.find("missing attribute 'rebalances'"), std::string::npos) << what;
+}
+
+// --- checksums: damage after the file was written ---------------------------------
+
+TEST(Checksum, StoredSumIsThatOfTheParticlesInAnyOrderOnOneProcess) {
+  // The file's checksum of each dataset, written on this many ranks, equals
+  // the checksum of the same particles held by one process in reverse order:
+  // neither the rank count nor the order of the rows enters it.
+  const std::string path = scratch("checksum_any_order.h5");
+  write_good<2>(path);
+  const std::uint64_t n = global_count<2>();
+  ParticleSet<2> all;
+  all.resize(n);
+  all.n_owned = n;
+  for (std::size_t i = 0; i < n; ++i) {
+    all.id[i] = make_id(n - 1 - i);
+    int field = 0;
+    ParticleSet<2>::visit(all, [&]<class T>(const FieldInfo& info, std::vector<T>& f) {
+      if (info.name != "id") f[i] = expected<T>(all.id[i], field);
+      ++field;
+    });
+  }
+  const auto sums = io::checksum::particle_checksums(all, sph::kCheckpoint);
+  const io::File file = io::File::open(comm(), path);
+  const io::Group g = file.open_group("particles");
+  ASSERT_EQ(sums.size(), io::particle_datasets<2>(sph::kCheckpoint).size());
+  for (const auto& c : sums)
+    EXPECT_EQ(g.open_dataset(c.name).read_attribute<std::uint64_t>("checksum"), c.value) << c.name;
+}
+
+TEST(Checksum, SumOverRanksIsExactModulo2To64) {
+  // Each rank contributes a value near 2^64: the sum wraps as unsigned
+  // arithmetic does, with no MPI sum overflowing on the way.
+  const auto r = static_cast<std::uint64_t>(comm().rank());
+  std::uint64_t x[2] = {~std::uint64_t{0} - r, (std::uint64_t{1} << 63) + 3 * r};
+  io::checksum::sum_over_ranks(comm(), x);
+  std::uint64_t want0 = 0, want1 = 0;
+  for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(comm().size()); ++k) {
+    want0 += ~std::uint64_t{0} - k;
+    want1 += (std::uint64_t{1} << 63) + 3 * k;
+  }
+  EXPECT_EQ(x[0], want0);
+  EXPECT_EQ(x[1], want1);
+}
+
+TEST(Checksum, EveryBitOfARowChangesItsDatasetsSum) {
+  // A change confined to one row changes the sum with certainty: every bit
+  // of one particle's position, density and level, one at a time.
+  ParticleSet<2> s = make_set<2>();
+  s.resize(s.n_owned);
+  if (s.n_owned == 0) return;
+  const auto base = io::checksum::particle_checksums(s, sph::kCheckpoint);
+  auto changed = [&](const char* name) {
+    const auto now = io::checksum::particle_checksums(s, sph::kCheckpoint);
+    for (std::size_t f = 0; f < now.size(); ++f)
+      if (now[f].name == name) return now[f].value != base[f].value;
+    ADD_FAILURE() << "no dataset " << name;
+    return false;
+  };
+  for (int bit = 0; bit < 64; ++bit) {
+    for (int c = 0; c < 2; ++c) {
+      s.x[0][c] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(s.x[0][c]) ^ (std::uint64_t{1} << bit));
+      EXPECT_TRUE(changed("position")) << "bit " << bit << " of component " << c;
+      s.x[0][c] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(s.x[0][c]) ^ (std::uint64_t{1} << bit));
+    }
+    s.rho[0] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(s.rho[0]) ^ (std::uint64_t{1} << bit));
+    EXPECT_TRUE(changed("density")) << "bit " << bit;
+    s.rho[0] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(s.rho[0]) ^ (std::uint64_t{1} << bit));
+  }
+  for (int bit = 0; bit < 8; ++bit) {
+    s.level[0] ^= static_cast<std::uint8_t>(1u << bit);
+    EXPECT_TRUE(changed("level")) << "bit " << bit;
+    s.level[0] ^= static_cast<std::uint8_t>(1u << bit);
+  }
+  // Both signs of a position flipped at once (x -> -x, y -> -y) is a change too.
+  s.x[0] = -s.x[0];
+  EXPECT_TRUE(changed("position"));
+  s.x[0] = -s.x[0];
+  // A changed id changes every dataset's sum.
+  s.id[0] ^= 1;
+  const auto now = io::checksum::particle_checksums(s, sph::kCheckpoint);
+  for (std::size_t f = 0; f < now.size(); ++f) EXPECT_NE(now[f].value, base[f].value) << now[f].name;
+}
+
+TEST(BadCheckpoint, DamagedDataFailsItsDatasetsChecksum) {
+  // One byte of one row changed in the file: the read names that dataset,
+  // on every rank, whichever rank's slab holds the row.
+  const std::uint64_t n = global_count<2>();
+  struct Case {
+    const char* dataset;
+    std::uint64_t byte;
+  };
+  for (const Case c : {Case{"position", 8 * (2 * n - 1) + 7}, Case{"density", 3}, Case{"level", n / 2},
+                       Case{"smoothing_length", 8 * (n / 2) + 6}, Case{"acceleration", 0}}) {
+    const std::string path = scratch(std::string("damaged_") + c.dataset + ".h5");
+    write_good<2>(path);
+    damage_data(path, c.dataset, c.byte, 0x10);
+    expect_io_error([&] { read(path); },
+                    {path, std::string("dataset '/particles/") + c.dataset + "' fails its checksum",
+                     "changed after the file was written"});
+  }
+  // A damaged id: the id dataset is named (it is checked first).
+  const std::string path = scratch("damaged_id.h5");
+  write_good<2>(path);
+  damage_data(path, "id", 8 * (n - 1), 0x01);
+  expect_io_error([&] { read(path); }, {path, "dataset '/particles/id' fails its checksum"});
+}
+
+TEST(BadCheckpoint, DatasetWithoutChecksum) {
+  const std::string path = scratch("no_dataset_checksum.h5");
+  write_good<2>(path);
+  modify(path, [](io::File& f) {
+    const io::Group g = f.open_group("particles");
+    ASSERT_GE(H5Adelete_by_name(g.hid(), "velocity", "checksum", H5P_DEFAULT), 0);
+  });
+  expect_io_error([&] { read(path); }, {path, "dataset '/particles/velocity' has no attribute 'checksum'"});
+}
+
+TEST(BadCheckpoint, ChangedAttributeFailsItsChecksum) {
+  // A root attribute changed, removed or added after the write, without the
+  // checksums being rewritten: named, before any other check sees it.
+  const auto check = [&](const std::string& name, const std::function<void(io::File&)>& change,
+                         const std::string& needle) {
+    const std::string path = scratch("changed_" + name + ".h5");
+    write_good<2>(path);
+    modify(path, change, false);
+    expect_io_error([&] { read(path); }, {path, needle});
+  };
+  check(
+      "dt", [](io::File& f) { f.write_attribute("dt", 1e-5 / 3 + 1e-20); },
+      "attribute 'dt' fails its checksum (stored 0x");
+  check(
+      "parameters", [](io::File& f) { f.write_attribute("parameters", "case: dam_break\n"); },
+      "attribute 'parameters' fails its checksum");
+  check(
+      "format_version", [](io::File& f) { f.write_attribute("format_version", 4); },
+      "attribute 'format_version' fails its checksum");
+  check(
+      "case_name", [](io::File& f) { f.write_attribute("case_name", "dam_brake"); },
+      "attribute 'case_name' fails its checksum");
+  check(
+      "removed", [](io::File& f) { ASSERT_GE(H5Adelete(f.hid(), "steps"), 0); },
+      "attribute 'steps' is missing (attribute_checksums lists it");
+  check(
+      "added", [](io::File& f) { f.write_attribute("extra", 1.0); },
+      "attribute 'extra' is not in 'attribute_checksums'");
+  check(
+      "list",
+      [](io::File& f) {
+        auto text = f.read_attribute<std::string>("attribute_checksums");
+        text[text.find(" 0x") + 5] ^= 1;
+        f.write_attribute("attribute_checksums", text);
+      },
+      "attribute 'attribute_checksums' fails its own checksum");
+  check(
+      "list_missing", [](io::File& f) { ASSERT_GE(H5Adelete(f.hid(), "attribute_checksums"), 0); },
+      "missing attribute 'attribute_checksums' (format_version 5 always has it)");
 }
 
 // --- fault injection -------------------------------------------------------------

@@ -56,8 +56,9 @@ bool same_value(const RunState& a, const RunState& b, const RunStateField& f) {
 TEST(RunState, NamesAreUniqueAndSpellOneAttributeEach) {
   std::set<std::string> names, attributes;
   // The checkpoint layout's own attributes (io/checkpoint.hpp).
-  const std::set<std::string> layout = {"format",     "format_version", "code_version",  "case_name",
-                                        "parameters", "dimension",      "ranks_written", "particles"};
+  const std::set<std::string> layout = {"format",        "format_version", "code_version",
+                                        "case_name",     "parameters",     "dimension",
+                                        "ranks_written", "particles",      "attribute_checksums"};
   for (const RunStateField& f : sph::app::run_state_fields()) {
     EXPECT_TRUE(names.insert(f.name).second) << f.name;
     EXPECT_TRUE(attributes.insert(f.attribute()).second) << f.name << " -> " << f.attribute();
@@ -173,7 +174,9 @@ std::set<std::string> cmake_list(const std::string& path, const std::string& nam
 }
 
 TEST(RunState, RestartTestsIgnoreExactlyTheMembersThatAreNotPhysical) {
-  std::set<std::string> want = {"ranks_written"};  // the layout's, not the state's
+  // The layout's, not the state's: the rank count, and the attributes'
+  // checksums, which cover it.
+  std::set<std::string> want = {"ranks_written", "attribute_checksums"};
   for (const RunStateField& f : sph::app::run_state_fields())
     if (f.checkpoint && f.basis != Basis::kPhysical) want.insert(f.attribute());
   EXPECT_EQ(cmake_list(SPLITSPH_SOURCE_DIR "/tests/restart_fixtures.cmake", "SPLITSPH_RESTART_IGNORED_ATTRS"),
