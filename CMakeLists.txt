@@ -100,7 +100,7 @@ target_compile_definitions(sph_io PUBLIC ${HDF5_DEFINITIONS})
 
 # --- app/: the run driver (one step, in order) and the executable ------------
 add_library(sph_app STATIC app/runner.cpp app/run_state.cpp app/outputs.cpp app/measurements.cpp
-  app/environment.cpp app/kernel_error_cmd.cpp app/keys_cmd.cpp app/plan_cmd.cpp)
+  app/environment.cpp app/kernel_error_cmd.cpp app/keys_cmd.cpp app/plan_cmd.cpp app/restart.cpp)
 target_link_libraries(sph_app PUBLIC sph_io CLI11::CLI11)
 # `splitsph kernel-error` finds tools/plot_kernel_error.py here (or in
 # $SPLITSPH_TOOLS_DIR); the physics libraries know no source path.

@@ -10,6 +10,7 @@
 #include "app/block_geometry.hpp"
 #include "app/environment.hpp"
 #include "app/outputs.hpp"
+#include "app/restart.hpp"
 #include "io/checkpoint.hpp"
 #include "src/case_params.hpp"
 #include "src/fault.hpp"
@@ -565,21 +566,16 @@ void Runner<D>::write_checkpoint() {
 
 template <int D>
 void Runner<D>::restore(const std::string& checkpoint) {
-  std::string path = checkpoint;
-  if (path == "latest") {
-    // Rank 0 looks, every rank uses its answer.
-    path = comm_.broadcast(comm_.root() ? io::latest_checkpoint(out_ + "/checkpoints") : std::string());
-    if (path.empty())
-      throw ConfigError(out_ + "/checkpoints: --restart latest: no complete checkpoint there");
-  }
   ps_.drop_copies();
-  io::CheckpointState st;
-  try {
-    st = io::read_checkpoint<Dim>(comm_, path, cfg_.name, ps_, checkpoint_request());
-  } catch (const io::Error& e) {
-    // read_checkpoint agrees on every failure: a bad checkpoint is bad input.
-    throw ConfigError(e.what());
-  }
+  // The checkpoint named, or the newest that passes its checks (checksums,
+  // layout, a physical state: app/restart.hpp); a bad one is bad input.
+  StateBounds<Dim> bounds{walls_, h_max_, 0};
+  for (const BlockSpec& b : cfg_.blocks) bounds.max_level = std::max(bounds.max_level, b.level);
+  if (refining_) bounds.max_level += refine_.max_level;  // as the diagnostics' level columns
+  const RestartSource src = read_restart<Dim>(comm_, checkpoint, out_ + "/checkpoints", cfg_.name, bounds,
+                                              ps_, checkpoint_request());
+  const std::string& path = src.path;
+  const io::CheckpointState& st = src.state;
   // Even slabs as read; the block map from their cost, then every particle
   // moves to its owner (the all-ranks exchange of a new map).
   for (std::size_t i = 0; i < ps_.n_owned; ++i) ps_.p[i] = eos_.pressure(ps_.rho[i]);

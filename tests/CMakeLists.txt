@@ -121,6 +121,7 @@ splitsph_test(test_refine_3d SOURCES test_refine_3d.cpp LIBS sph_core)
 splitsph_test(test_diffusion SOURCES test_diffusion.cpp LIBS sph_core)
 splitsph_test(test_pair_loop SOURCES test_pair_loop.cpp LIBS sph_core)
 splitsph_test(test_boundary SOURCES test_boundary.cpp LIBS sph_core)
+splitsph_test(test_state_check SOURCES test_state_check.cpp LIBS sph_core)
 splitsph_test(test_snapshot SOURCES test_snapshot.cpp LIBS sph_io RANKS 1 2 3)
 splitsph_test(test_checkpoint SOURCES test_checkpoint.cpp mpi_main.cpp LIBS sph_io RANKS 1 2 3)
 splitsph_test(test_run_state SOURCES test_run_state.cpp mpi_main.cpp LIBS sph_app RANKS 1 2)
@@ -135,6 +136,8 @@ set_tests_properties(probes_restart PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLIT
                      LABELS "restart;system;quick")
 add_test(NAME checkpoint_formats COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_formats.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
 set_tests_properties(checkpoint_formats PROPERTIES PROCESSORS 2 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "restart;system;quick")
+add_test(NAME checkpoint_damage COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_damage.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
+set_tests_properties(checkpoint_damage PROPERTIES PROCESSORS 3 ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV}" LABELS "restart;system;quick")
 # No function body in src/, mpi/, io/, app/ longer than 120 lines (the
 # allowlist, with its reasons, is in the script).
 add_test(NAME function_lengths COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/function_lengths.py
