@@ -28,10 +28,11 @@
 #    diagnostics.csv byte for byte) to a restart from that checkpoint named
 #    explicitly; all three damaged: exit 2 with the list of the three.
 # 4. The physical state: copies of checkpoint 2 with a NaN position, a
-#    negative smoothing length, a level out of range, sealed again
-#    (checkpoint_checksum.py seal: the checksums right, the values not), and
-#    the NaN one as a format_version 4 file (no checksums): exit 2 naming the
-#    particle's id, the field and the value.
+#    negative smoothing length, a level out of range, row 100's id that of
+#    row 50, sealed again (checkpoint_checksum.py seal: the checksums right,
+#    the values not), and the NaN one as a format_version 4 file (no
+#    checksums): exit 2 naming the particle's id, the field and the value
+#    (the two rows and the id).
 # Prints one line per check; exits 1 on any failure.
 set -u
 if [[ $# -ne 2 ]]; then
@@ -233,6 +234,8 @@ with h5py.File(dst, "r+") as f:
         g["smoothing_length"][100] = -g["smoothing_length"][100]
     elif what == "level":
         g["level"][100] = 9
+    elif what == "duplicate_id":
+        g["id"][100] = g["id"][50]
     print(int(g["id"][100]))
     if "--format4" in sys.argv:
         del f.attrs["attribute_checksums"]
@@ -243,7 +246,7 @@ if "--format4" not in sys.argv:
     subprocess.run([sys.executable, sys.argv[-1], "seal", dst], check=True)
 EOF
 }
-for what in nan_position negative_h level nan_position_format4; do
+for what in nan_position negative_h level duplicate_id nan_position_format4; do
   copy=$TMP/$what.h5
   if [[ $what == *_format4 ]]; then
     id=$(bad "$CK" "$copy" "${what%_format4}" --format4)
@@ -254,6 +257,7 @@ for what in nan_position negative_h level nan_position_format4; do
     nan_position*) want="particle $id (row 100 of the file) has position_y = nan, which is not finite" ;;
     negative_h) want="particle $id (row 100 of the file) has smoothing_length = -[0-9.e+-]*, which is not finite and positive" ;;
     level) want="particle $id (row 100 of the file) has level = 9, which is deeper than the case's deepest level 0" ;;
+    duplicate_id) want="the particles in rows 50 and 100 of the file have the same id $id" ;;
   esac
   run 2 "$TMP/out_$what" "$TMP/$what.log" --restart "$copy"
   rc=$?

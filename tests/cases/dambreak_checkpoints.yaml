@@ -2,7 +2,9 @@
 # kill_during_checkpoint, tests/kill_during_checkpoint.sh): the paper's dam
 # break (cases/dambreak.yaml, 900 particles) to t = 1 s with a checkpoint
 # every 0.2 s (the newest 5 kept) and no snapshots; the script stops its
-# first run at step 400 (t ~ 0.38 s) by --set time.max_steps.
+# first run at step 400 (t ~ 0.38 s) by --set time.max_steps. Also the
+# damaged checkpoints of ctest checkpoint_damage (tests/checkpoint_damage.sh),
+# run to step 300: checkpoints 0, 1 (t = 0.2 s) and 2.
 name: dambreak_checkpoints
 dimension: 2
 tank:
