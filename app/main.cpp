@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
     cmd_run->add_flag("--quiet", run.quiet, "no progress output");
     cmd_run->add_option(
         "--restart", run.restart,
-        "continue from a checkpoint file, or 'latest' (newest complete one in the output folder)");
+        "continue from a checkpoint file, or 'latest' (the newest one in the output folder that passes its "
+        "checks)");
 
     sph::KernelErrorOptions ke;
     auto* cmd_ke =
