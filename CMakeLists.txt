@@ -79,6 +79,7 @@ add_library(sph_mpi STATIC
   mpi/decomposition.cpp
   mpi/dry_run.cpp
   mpi/partition.cpp
+  mpi/sfc.cpp
   mpi/plan.cpp
 )
 target_include_directories(sph_mpi PUBLIC ${METIS_INCLUDE_DIR})

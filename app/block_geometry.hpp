@@ -32,6 +32,8 @@ mpi::BlockGeometry<Dim> block_geometry(const CaseConfig& cfg) {
   for (int d = 0; d < Dim; ++d) geo.periodic[static_cast<std::size_t>(d)] = walls.periodic(d);
   geo.min_cell = interaction_range<Dim>(cfg);
   geo.block_cells = cfg.decomposition.block_cells;
+  geo.partitioner = cfg.decomposition.partitioner == PartitionerChoice::Hilbert ? mpi::Partitioner::kHilbert
+                                                                                : mpi::Partitioner::kMetis;
   return geo;
 }
 

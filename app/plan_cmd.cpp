@@ -22,6 +22,7 @@
 #include "io/snapshot.hpp"
 #include "mpi/dry_run.hpp"
 #include "mpi/partition.hpp"
+#include "mpi/sfc.hpp"
 
 namespace sph::app {
 
@@ -327,11 +328,19 @@ PlanMap Planner<Dim>::partition(const Load<Dim>& l, int nparts) const {
   const auto t0 = Clock::now();
   // The run's first map (BlockDecomposition::initial_partition on rank 0);
   // its cost per particle is 1, so the particles are the cost.
-  m.map = stdout_to_stderr(
-      [&] { return mpi::first_map(layout_->grid, particles, nparts, !opt_.no_metis, &m.why); });
-  m.seconds = seconds_since(t0);
-  if (!m.why.empty() || opt_.no_metis) m.partitioner = "slab";
-  if (opt_.no_metis) m.why = "--no-metis";
+  if (geo_.partitioner == mpi::Partitioner::kHilbert) {
+    // The cuts on rank 0, then the map on every rank (from the cuts).
+    m.cuts = mpi::first_cuts(layout_->grid, particles, nparts);
+    m.map = mpi::map_of_cuts(mpi::HilbertCurve(layout_->grid), layout_->grid, m.cuts);
+    m.seconds = seconds_since(t0);
+    m.partitioner = "hilbert";
+  } else {
+    m.map = stdout_to_stderr(
+        [&] { return mpi::first_map(layout_->grid, particles, nparts, !opt_.no_metis, &m.why); });
+    m.seconds = seconds_since(t0);
+    if (!m.why.empty() || opt_.no_metis) m.partitioner = "slab";
+    if (opt_.no_metis) m.why = "--no-metis";
+  }
   m.fig = mpi::map_figures(m.map, particles, particles, nparts);
   m.owned.assign(static_cast<std::size_t>(nparts), 0.0);
   for (std::size_t k = 0; k < m.map.size(); ++k) m.owned[static_cast<std::size_t>(m.map[k])] += particles[k];
@@ -363,10 +372,16 @@ PlanSecond Planner<Dim>::second_state(Load<Dim>&& a, const PlanMap& first) const
   std::vector<int> map = first.map;
   if (s.triggered) {
     const auto t0 = Clock::now();
-    auto fresh = stdout_to_stderr(
-        [&] { return mpi::rebalanced_map(layout_->grid, first.map, b, P, !opt_.no_metis, &s.why); });
+    std::optional<std::vector<int>> fresh;
+    if (geo_.partitioner == mpi::Partitioner::kHilbert) {
+      auto cuts = mpi::rebalanced_cuts(layout_->grid, first.cuts, b, P, cfg_.decomposition.rebalance_trigger);
+      if (cuts) fresh = mpi::map_of_cuts(mpi::HilbertCurve(layout_->grid), layout_->grid, *cuts);
+    } else {
+      fresh = stdout_to_stderr(
+          [&] { return mpi::rebalanced_map(layout_->grid, first.map, b, P, !opt_.no_metis, &s.why); });
+      if (opt_.no_metis) s.why = "--no-metis";
+    }
     s.seconds = seconds_since(t0);
-    if (opt_.no_metis) s.why = "--no-metis";
     if (fresh) {
       s.adopted = true;
       map = std::move(*fresh);
@@ -445,7 +460,8 @@ PlanReport Planner<Dim>::run() {
   // work space included, as measured here, when that is more than its graph
   // by the containers' sizes).
   r.cube_bound = cube_bound(a.total / opt_.ranks);
-  r.memory = mpi::memory_account<Dim>(layout_->grid, opt_.ranks, r.first.fig.particles.max, r.first.halo_max);
+  r.memory = mpi::memory_account<Dim>(layout_->grid, opt_.ranks, r.first.fig.particles.max, r.first.halo_max,
+                                      geo_.partitioner, r.nonempty_blocks);
   r.memory.root = std::max(r.memory.root, r.memory.every_rank + r.metis_peak_bytes);
   r.cores_per_node = opt_.cores_per_node;
   r.nodes = opt_.nodes > 0 ? opt_.nodes : std::max(1, opt_.ranks / std::max(1, opt_.cores_per_node));
@@ -531,6 +547,7 @@ void print_json(const CaseConfig& cfg, const PlanReport& r) {
   j.num("decomposition_bytes_per_rank", r.memory.every_rank).num("decomposition_bytes_rank0", r.memory.root);
   j.num("block_bytes_per_rank", r.memory.per_block_every_rank * static_cast<double>(r.grid.count()));
   j.num("metis_graph_bytes", r.memory.metis_graph).num("overlap_matrix_bytes", r.memory.overlap_matrix);
+  j.num("curve_sort_bytes", r.memory.curve_sort);
   j.num("metis_peak_bytes_measured", r.metis_peak_bytes);
   Json b;
   b.str("source", s.source).num("particles", s.particles).num("imbalance_before", s.imbalance_before);
@@ -563,14 +580,18 @@ void print_json(const CaseConfig& cfg, const PlanReport& r) {
   std::printf("%s\n", j.text().c_str());
 }
 
-void print_second(const CaseConfig& cfg, const PlanSecond& s) {
+void print_second(const CaseConfig& cfg, const PlanSecond& s, const std::string& partitioner) {
   std::printf("second state: %s, %.0f particles\n", s.source.c_str(), s.particles);
   if (!s.triggered)
     std::printf("  imbalance on the first map %.3f: no rebalance (trigger %.3g)\n", s.imbalance_before,
                 cfg.decomposition.rebalance_trigger);
   else if (!s.adopted)
     std::printf("  imbalance on the first map %.3f: the rebalance keeps the old map (%s), %.3f s\n",
-                s.imbalance_before, s.why.empty() ? "METIS does not improve it" : s.why.c_str(), s.seconds);
+                s.imbalance_before,
+                s.why.empty()
+                    ? (partitioner == "hilbert" ? "new cuts do not improve it" : "METIS does not improve it")
+                    : s.why.c_str(),
+                s.seconds);
   else
     std::printf(
         "  imbalance on the first map %.3f -> rebalance -> %.3f, %.1f%% of the particles move, %.3f s\n",
@@ -604,7 +625,9 @@ void print_text(const CaseConfig& cfg, const PlanReport& r) {
   std::printf(" = %lld blocks of side %.4g m (%d cells of the range %.4g m), %.0f with particles\n",
               static_cast<long long>(r.grid.count()), r.block_size[0], r.block_cells, r.range,
               r.nonempty_blocks);
-  if (m.partitioner == "slab")
+  if (m.partitioner == "hilbert")
+    std::printf("partition: Hilbert curve, %.3f s\n", m.seconds);
+  else if (m.partitioner == "slab")
     std::printf("partition: slabs along x (METIS not used: %s), %.3f s\n", m.why.c_str(), m.seconds);
   else
     std::printf("partition: METIS, %.3f s\n", m.seconds);
@@ -620,15 +643,23 @@ void print_text(const CaseConfig& cfg, const PlanReport& r) {
       "largest "
       "rank's %.0f\n",
       per(m.halo_total, r.particles), r.particles / r.ranks, r.cube_bound, m.halo_max);
-  std::printf(
-      "decomposition memory: every rank %s (%.0f B per block: %s), rank 0 %s (METIS graph %s, overlap matrix "
-      "%s; "
-      "METIS measured: %s)\n",
-      bytes_text(r.memory.every_rank).c_str(), r.memory.per_block_every_rank,
-      bytes_text(r.memory.per_block_every_rank * static_cast<double>(r.grid.count())).c_str(),
-      bytes_text(r.memory.root).c_str(), bytes_text(r.memory.metis_graph).c_str(),
-      bytes_text(r.memory.overlap_matrix).c_str(), bytes_text(r.metis_peak_bytes).c_str());
-  print_second(cfg, r.second);
+  if (m.partitioner == "hilbert")
+    std::printf(
+        "decomposition memory: every rank %s (%.0f B per block: %s), rank 0 %s (the curve's sort %s)\n",
+        bytes_text(r.memory.every_rank).c_str(), r.memory.per_block_every_rank,
+        bytes_text(r.memory.per_block_every_rank * static_cast<double>(r.grid.count())).c_str(),
+        bytes_text(r.memory.root).c_str(), bytes_text(r.memory.curve_sort).c_str());
+  else
+    std::printf(
+        "decomposition memory: every rank %s (%.0f B per block: %s), rank 0 %s (METIS graph %s, overlap "
+        "matrix "
+        "%s; "
+        "METIS measured: %s)\n",
+        bytes_text(r.memory.every_rank).c_str(), r.memory.per_block_every_rank,
+        bytes_text(r.memory.per_block_every_rank * static_cast<double>(r.grid.count())).c_str(),
+        bytes_text(r.memory.root).c_str(), bytes_text(r.memory.metis_graph).c_str(),
+        bytes_text(r.memory.overlap_matrix).c_str(), bytes_text(r.metis_peak_bytes).c_str());
+  print_second(cfg, r.second, m.partitioner);
   if (!r.hybrid.empty()) print_hybrid(r);
 }
 

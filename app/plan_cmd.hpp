@@ -27,6 +27,7 @@
 
 #include "mpi/comm.hpp"
 #include "mpi/dry_run.hpp"
+#include "mpi/sfc.hpp"
 #include "src/config.hpp"
 
 namespace sph::app {
@@ -51,7 +52,8 @@ struct PlanOptions {
 /// One map of the plan and its figures.
 struct PlanMap {
   std::vector<int> map;               ///< block -> rank
-  std::string partitioner = "metis";  ///< or "slab"
+  std::string partitioner = "metis";  ///< or "slab", "hilbert"
+  mpi::CutKeys cuts;                  ///< hilbert: the cut keys (mpi/sfc.hpp)
   std::string why;                    ///< why METIS was not used
   double seconds = 0;                 ///< the partition's wall time
   mpi::MapFigures fig;

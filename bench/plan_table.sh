@@ -7,7 +7,7 @@
 #
 #   bench/plan_table.sh [--scene tank|column] [--dims "2 3"] [--sizes "1e6 1e8 1e9"]
 #                       [--ranks "1024 4096 16384"] [--timeout 3600] [--max-gb 14]
-#                       [--build build] [--out out/plan_table]
+#                       [--build build] [--out out/plan_table] [--partitioner metis|hilbert]
 #
 # --scene tank: the cases as shipped (the column in its 150 m tank, six
 # times as long, so most blocks are empty); column: the tank cut to the
@@ -21,10 +21,12 @@
 # when METIS fails), and the table says so; a cell whose plan alone would
 # not fit (blocks x (8 + 4 x 2^D + 4) B) is not run, and the table gives the
 # figure. Each cell writes OUT/DIM_N_P.json (the plan) and .time (time -v).
+# --partitioner hilbert: decomposition.partitioner=hilbert (mpi/sfc.hpp), no
+# METIS graph (the curve's sort: 32 B per block on top of the plan's).
 set -euo pipefail
 
 scene=tank dims="2 3" sizes="1e6 1e8 1e9" ranks="1024 4096 16384" limit=3600 max_gb=14
-build=build out=out/plan_table
+build=build out=out/plan_table partitioner=metis
 while [[ $# -gt 0 ]]; do
   case $1 in
     --scene) scene=$2; shift 2 ;;
@@ -35,6 +37,7 @@ while [[ $# -gt 0 ]]; do
     --max-gb) max_gb=$2; shift 2 ;;
     --build) build=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
+    --partitioner) partitioner=$2; shift 2 ;;
     *) echo "plan_table.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -48,23 +51,24 @@ for dim in $dims; do
   [[ $dim == 3 ]] && case_file=$src/cases/dambreak_3d.yaml
   for n in $sizes; do
     # dx, the blocks the plan will build, and what to run: full, --no-metis or nothing.
-    read -r dx mode blocks <<< "$(/usr/bin/python3 - "$dim" "$n" "$scene" "$max_gb" <<'PY'
+    read -r dx mode blocks <<< "$(/usr/bin/python3 - "$dim" "$n" "$scene" "$max_gb" "$partitioner" <<'PY'
 import math, sys
 dim, n, scene, max_gb = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3], float(sys.argv[4])
+hilbert = sys.argv[5] == "hilbert"
 dx = 25 / round(math.sqrt(n)) if dim == 2 else (6250 / n) ** (1 / 3)
 tank = ([25, 25] if dim == 2 else [25, 10, 25]) if scene == "column" else ([150, 60] if dim == 2 else [150, 10, 60])
 side = 2 * 2 * 1.3 * dx  # block_cells (2) x the range 2 h, h = 1.3 dx
 blocks = math.prod(max(1, math.ceil(L / side)) for L in tank)
 plan = blocks * (8 + 4 * 2 ** dim + 4)
-metis = blocks * (130 if dim == 2 else 190)
-fits_idx = blocks * (2 * dim + 1) <= 2 ** 31 - 1
+metis = blocks * (32 if hilbert else 130 if dim == 2 else 190)
+fits_idx = hilbert or blocks * (2 * dim + 1) <= 2 ** 31 - 1
 mode = "full" if plan + (metis if fits_idx else 0) <= max_gb * 1e9 else ("no-metis" if plan <= max_gb * 1e9 else "none")
 print(f"{dx:.10g} {mode} {blocks}")
 PY
 )"
     for p in $ranks; do
       name=${dim}d_${n}_${p}
-      sets=(--set "resolution.dx=$dx")
+      sets=(--set "resolution.dx=$dx" --set "decomposition.partitioner=$partitioner")
       if [[ $scene == column ]]; then
         if [[ $dim == 2 ]]; then sets+=(--set "tank.upper=[25,25]"); else sets+=(--set "tank.upper=[25,10,25]"); fi
       fi
@@ -111,7 +115,7 @@ for j, rss, wall in rows:
         print(f"| {j['dimension']}D | {j['size']} | {j['ranks']} | {j['blocks']:.3g} | {what} | | | | | | | | | |")
         continue
     s = j["second_state"]
-    part = j["partitioner"] if j["partitioner"] == "metis" else f"slab ({j['metis_not_used']})"
+    part = j["partitioner"] if j["partitioner"] != "slab" else f"slab ({j['metis_not_used']})"
     if s["adopted"]:
         after = f"{s['imbalance_before']:.3f} -> {s['imbalance_after']:.3f}"
     elif s["rebalanced"]:

@@ -457,6 +457,16 @@ decomposition:
   # load is followed. The check is one pass over the owned particles and an
   # all-gather of one number (METIS runs only past the trigger).
   rebalance_every: 50
+  # choice (metis | hilbert), default metis. How the blocks are given to ranks.
+  # The answer is the same to the bit with either.
+  #   metis - METIS on the block graph (rank 0), repartitioned from scratch at
+  #     a rebalance and relabelled to overlap the old map;
+  #   hilbert - the blocks ordered along a Hilbert curve, cut into one range of
+  #     equal cost per rank; a rebalance moves the old cuts the least that
+  #     brings every rank's cost under (1 + rebalance_trigger) / 2 times the
+  #     mean, so that few particles move (docs/hpc.md, "Space-filling-curve
+  #     partition").
+  partitioner: metis
 
 # Limits of the machine, checked before anything is allocated.
 run:

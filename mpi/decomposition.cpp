@@ -22,6 +22,14 @@ void bcast_map_from_root(std::vector<int>& map, MPI_Comm comm) {
                    MPI_Bcast(map.data() + at, static_cast<int>(n), MPI_INT, 0, comm);
                  });
 }
+
+/// Broadcasts cut keys (nparts + 1 of them) from rank 0.
+void bcast_cuts_from_root(CutKeys& cuts, MPI_Comm comm) {
+  for_each_piece(cuts.size(), std::max<std::size_t>(1, max_message_bytes() / sizeof(std::uint64_t)),
+                 [&](std::size_t at, std::size_t n) {
+                   MPI_Bcast(cuts.data() + at, static_cast<int>(n), MPI_UINT64_T, 0, comm);
+                 });
+}
 }  // namespace
 
 template <int Dim>
@@ -51,6 +59,10 @@ template <int Dim>
 BlockDecomposition<Dim>::BlockDecomposition(const Comm& comm, const Geometry& g)
     : comm_(comm), geom_(g), layout_(g) {
   map_.assign(static_cast<std::size_t>(layout_.grid.count()), 0);
+  if (g.partitioner == Partitioner::kHilbert) {
+    curve_.emplace(layout_.grid);
+    cuts_ = all_on_rank0(layout_.grid, size());
+  }
   update_peers();
 }
 
@@ -132,6 +144,16 @@ void BlockDecomposition<Dim>::initial_partition(const Enumerator& scene) {
   std::vector<double> cost(static_cast<std::size_t>(layout_.grid.count()), 0.0);
   scene([&](const V& x, double c) { cost[static_cast<std::size_t>(block_of(x))] += c; });
   std::vector<int> map;
+  if (curve_) {
+    // Every rank makes the map from rank 0's cuts.
+    CutKeys cuts(static_cast<std::size_t>(size()) + 1);
+    if (comm_.root()) cuts = first_cuts(layout_.grid, cost, size());
+    bcast_cuts_from_root(cuts, comm_.raw());
+    cuts_ = std::move(cuts);
+    map_ = map_of_cuts(*curve_, layout_.grid, cuts_);
+    update_peers();
+    return;
+  }
   if (comm_.root()) {
     std::string why;
     map = first_map(layout_.grid, cost, size(), !fail_partition_, &why);
@@ -393,21 +415,8 @@ RebalanceStats BlockDecomposition<Dim>::rebalance(ParticleSet<Dim>& ps, double t
   if (size() == 1 || (!force && st.imbalance_before <= trigger)) return st;
   const auto cost = block_cost(ps);
   st.attempted = true;
-  std::vector<int> map(map_.size());
-  int adopt = 0;
-  if (comm_.root()) {
-    std::string why;
-    auto fresh = rebalanced_map(layout_.grid, map_, cost, size(), !fail_partition_, &why);
-    if (!why.empty() && why != "fewer blocks than ranks")
-      std::fprintf(stderr, "splitsph: METIS not used (%s): the old map is kept\n", why.c_str());
-    if (fresh) {
-      map = std::move(*fresh);
-      adopt = 1;
-    }
-  }
-  MPI_Bcast(&adopt, 1, MPI_INT, 0, comm_.raw());
-  if (adopt) {
-    bcast_map_from_root(map, comm_.raw());
+  std::vector<int> map;
+  if (rebalanced(cost, trigger, &map)) {
     const auto m = set_map(ps, map);
     st.moved = comm_.sum(m.sent);
     st.changed = true;
@@ -415,6 +424,41 @@ RebalanceStats BlockDecomposition<Dim>::rebalance(ParticleSet<Dim>& ps, double t
   }
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return st;
+}
+
+template <int Dim>
+bool BlockDecomposition<Dim>::rebalanced(const std::vector<double>& cost, double trigger,
+                                         std::vector<int>* map) {
+  int adopt = 0;
+  if (curve_) {
+    // Rank 0's cuts to every rank, each making the map from them.
+    CutKeys cuts(cuts_.size());
+    if (comm_.root()) {
+      auto fresh = rebalanced_cuts(layout_.grid, cuts_, cost, size(), trigger);
+      if (fresh) cuts = std::move(*fresh), adopt = 1;
+    }
+    MPI_Bcast(&adopt, 1, MPI_INT, 0, comm_.raw());
+    if (!adopt) return false;
+    bcast_cuts_from_root(cuts, comm_.raw());
+    cuts_ = std::move(cuts);
+    *map = map_of_cuts(*curve_, layout_.grid, cuts_);
+    return true;
+  }
+  map->assign(map_.size(), 0);
+  if (comm_.root()) {
+    std::string why;
+    auto fresh = rebalanced_map(layout_.grid, map_, cost, size(), !fail_partition_, &why);
+    if (!why.empty() && why != "fewer blocks than ranks")
+      std::fprintf(stderr, "splitsph: METIS not used (%s): the old map is kept\n", why.c_str());
+    if (fresh) {
+      *map = std::move(*fresh);
+      adopt = 1;
+    }
+  }
+  MPI_Bcast(&adopt, 1, MPI_INT, 0, comm_.raw());
+  if (!adopt) return false;
+  bcast_map_from_root(*map, comm_.raw());
+  return true;
 }
 
 template struct BlockLayout<2>;

@@ -8,12 +8,14 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <utility>
 #include <vector>
 
 #include "mpi/comm.hpp"
 #include "mpi/partition.hpp"
 #include "mpi/plan.hpp"
+#include "mpi/sfc.hpp"
 #include "src/decomposition.hpp"
 
 namespace sph::mpi {
@@ -26,6 +28,8 @@ struct BlockGeometry {
   std::array<bool, Dim> periodic{};
   double min_cell = 1;  ///< smallest neighbour-cell side allowed (2 h_max)
   int block_cells = 2;  ///< neighbour cells per block side
+  /// Not the grid's, but chosen with it: how its blocks are given to ranks.
+  Partitioner partitioner = Partitioner::kMetis;
 };
 
 /// floor(v) as an integer clamped to [lo, hi]; NaN gives lo. (A cast of a
@@ -93,7 +97,10 @@ class BlockDecomposition final : public Decomposition<Dim> {
 
   // --- inspection and tests ---
   const std::vector<int>& map() const { return map_; }
-  /// Adopts a map (identical on every rank) and moves particles accordingly.
+  /// The Hilbert partition's cut keys (mpi/sfc.hpp); empty with METIS.
+  const CutKeys& cuts() const { return cuts_; }
+  /// Adopts a map (identical on every rank) and moves particles accordingly
+  /// (with the Hilbert partitioner the cuts stay: the next rebalance moves them).
   MigrationStats set_map(ParticleSet<Dim>& ps, const std::vector<int>& map);
   const BlockGrid& grid() const { return layout_.grid; }
   const BlockLayout<Dim>& layout() const { return layout_; }
@@ -112,12 +119,16 @@ class BlockDecomposition final : public Decomposition<Dim> {
   /// reach changes.
   void update_border(double range);
   MigrationStats migrate_to_owners(ParticleSet<Dim>& ps, bool all_peers);
+  /// The map of a rebalance, from rank 0 to every rank: true when one is adopted (into *map).
+  bool rebalanced(const std::vector<double>& cost, double trigger, std::vector<int>* map);
 
   const Comm& comm_;
   Geometry geom_;
   BlockLayout<Dim> layout_;
   std::vector<int> map_;
-  std::vector<int> peers_;  ///< ranks owning blocks adjacent to ours (symmetric)
+  std::optional<HilbertCurve> curve_;  ///< partitioner hilbert
+  CutKeys cuts_;                       ///< partitioner hilbert: map_ is map_of_cuts(cuts_)
+  std::vector<int> peers_;             ///< ranks owning blocks adjacent to ours (symmetric)
   CommPlan<Dim> halo_;
   double range_ = 0;
   std::vector<char> border_;

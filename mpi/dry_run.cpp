@@ -84,7 +84,7 @@ int BlockParts<Dim>::part_of(const Vec<Dim>& x) const {
 
 template <int Dim>
 HaloCount count_halo(const BlockParts<Dim>& parts, const std::vector<int>& map,
-                           const std::vector<float>& parts_count, int nparts, int ranks_per_node) {
+                     const std::vector<float>& parts_count, int nparts, int ranks_per_node) {
   const auto& g = parts.layout().grid;
   const int per_block = parts.per_block();
   HaloCount h;
@@ -193,7 +193,8 @@ std::int64_t adjacency_entries(const BlockGrid& grid) {
 }
 
 template <int Dim>
-MemoryAccount memory_account(const BlockGrid& grid, int nparts, double owned, double halo) {
+MemoryAccount memory_account(const BlockGrid& grid, int nparts, double owned, double halo,
+                             Partitioner partitioner, double nonempty) {
   const auto B = static_cast<double>(grid.count());
   const auto P = static_cast<double>(nparts);
   MemoryAccount m;
@@ -211,17 +212,23 @@ MemoryAccount memory_account(const BlockGrid& grid, int nparts, double owned, do
   // parts copied into a std::vector<int>.
   m.metis_graph = idx * (3 * B + 1) + 2 * idx * adj + sizeof(int) * B;
   m.overlap_matrix = sizeof(double) * P * P;
-  m.root = m.every_rank + std::max(m.metis_graph, m.overlap_matrix + 2 * sizeof(int) * B);
+  if (partitioner == Partitioner::kHilbert) {
+    // curve_load: (key, cost) pairs sorted, then the keys and the prefix
+    // sums; the cut keys; the map made from them (every rank).
+    m.curve_sort = 32.0 * nonempty + 8.0 * (P + 1) + sizeof(int) * B;
+    m.metis_graph = m.overlap_matrix = 0;
+  }
+  m.root = m.every_rank + std::max({m.metis_graph, m.curve_sort, m.overlap_matrix + 2 * sizeof(int) * B});
   return m;
 }
 
 template class BlockParts<2>;
 template class BlockParts<3>;
-template HaloCount count_halo<2>(const BlockParts<2>&, const std::vector<int>&,
-                                       const std::vector<float>&, int, int);
-template HaloCount count_halo<3>(const BlockParts<3>&, const std::vector<int>&,
-                                       const std::vector<float>&, int, int);
-template MemoryAccount memory_account<2>(const BlockGrid&, int, double, double);
-template MemoryAccount memory_account<3>(const BlockGrid&, int, double, double);
+template HaloCount count_halo<2>(const BlockParts<2>&, const std::vector<int>&, const std::vector<float>&,
+                                 int, int);
+template HaloCount count_halo<3>(const BlockParts<3>&, const std::vector<int>&, const std::vector<float>&,
+                                 int, int);
+template MemoryAccount memory_account<2>(const BlockGrid&, int, double, double, Partitioner, double);
+template MemoryAccount memory_account<3>(const BlockGrid&, int, double, double, Partitioner, double);
 
 }  // namespace sph::mpi

@@ -92,12 +92,18 @@ struct MemoryAccount {
   double per_block_every_rank = 0;  ///< bytes per block on every rank
   double every_rank = 0;            ///< the peak on any rank
   double metis_graph = 0;           ///< rank 0: the graph METIS is given
+  double curve_sort = 0;            ///< rank 0, hilbert: the curve's sort (instead of the graph)
   double overlap_matrix = 0;        ///< rank 0: relabel_to_overlap's nparts^2 matrix
   double root = 0;                  ///< every_rank + the larger of the two
 };
 /// `owned`, `halo`: the largest rank's owned particles and halo copies.
+/// With the Hilbert partitioner (mpi/sfc.hpp) rank 0's partition is the
+/// curve's sort instead of the METIS graph (curve_sort: 32 B per block
+/// with cost, `nonempty`, for the key-cost pairs sorted, the keys and the
+/// prefix sums, and the cut keys), and there is no overlap matrix.
 template <int Dim>
-MemoryAccount memory_account(const BlockGrid& grid, int nparts, double owned, double halo);
+MemoryAccount memory_account(const BlockGrid& grid, int nparts, double owned, double halo,
+                             Partitioner partitioner = Partitioner::kMetis, double nonempty = 0);
 
 /// Entries of the METIS graph's adjacency (face neighbours, periodic wrap,
 /// each block's neighbours distinct): what partition_blocks builds.

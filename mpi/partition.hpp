@@ -8,6 +8,10 @@
 
 namespace sph::mpi {
 
+/// How the blocks are given to ranks (decomposition.partitioner): METIS on
+/// the block graph, or ranges of a Hilbert curve through them (mpi/sfc.hpp).
+enum class Partitioner { kMetis, kHilbert };
+
 /// A regular grid of blocks: dims[d] blocks along axis d, periodic flags.
 struct BlockGrid {
   std::vector<std::int64_t> dims;

@@ -37,6 +37,7 @@ enum class SplitPattern { Aligned, RandomRotation };  ///< refinement.pattern
 enum class DaughterDensity { Shepard, Linear };       ///< refinement.density
 enum class NegativePressure { Allow, Clamp };         ///< fluid.negative_pressure
 enum class InitialPressure { Hydrostatic, Zero };     ///< fluid.initial_pressure
+enum class PartitionerChoice { Metis, Hilbert };      ///< decomposition.partitioner
 
 /// A fluid block (blocks.N).
 struct BlockSpec {
@@ -136,6 +137,7 @@ struct CaseConfig {
     double rebalance_trigger{};
     int block_cells{};      ///< neighbour cells per block edge
     int rebalance_every{};  ///< steps between imbalance checks, 0 = only after refinement waves
+    PartitionerChoice partitioner{};
   } decomposition;
 
   /// run.max_memory_per_rank [bytes]: the memory a rank may use; 0 = the

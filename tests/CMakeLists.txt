@@ -126,6 +126,7 @@ splitsph_test(test_snapshot SOURCES test_snapshot.cpp LIBS sph_io RANKS 1 2 3)
 splitsph_test(test_checkpoint SOURCES test_checkpoint.cpp mpi_main.cpp LIBS sph_io RANKS 1 2 3)
 splitsph_test(test_run_state SOURCES test_run_state.cpp mpi_main.cpp LIBS sph_app RANKS 1 2)
 splitsph_test(test_decomposition SOURCES test_decomposition.cpp mpi_main.cpp LIBS sph_mpi RANKS 1 2 3 4)
+splitsph_test(test_sfc SOURCES test_sfc.cpp LIBS sph_mpi)
 splitsph_test(test_plan SOURCES test_plan.cpp mpi_main.cpp LIBS sph_app RANKS 1 3 4)
 include(${CMAKE_CURRENT_SOURCE_DIR}/restart_fixtures.cmake)
 add_test(NAME kill_during_checkpoint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_during_checkpoint.sh $<TARGET_FILE:splitsph> ${CMAKE_SOURCE_DIR})
@@ -170,11 +171,11 @@ splitsph_test(test_physics SOURCES test_physics.cpp mpi_main.cpp LIBS sph_app RA
 
 # invariance_series(PREFIX CASE EXTRA_LABELS RUN...): for each RUN (npN: N
 # ranks; threads2: one rank, 2 threads) the test PREFIX_run_RUN, a run of the
-# case file CASE writing PREFIX/RUN (fixture PREFIX_RUN), and for each RUN
+# case file CASE (with the arguments in SPLITSPH_SERIES_SET, if set) writing PREFIX/RUN (fixture PREFIX_RUN), and for each RUN
 # but np1 the test PREFIX_identical_np1_RUN: its final snapshot equals np1's,
 # bit for bit (tools/compare_snapshots.py). EXTRA_LABELS: "" or ";slow".
 function(invariance_series prefix case extra_labels)
-  set(args run ${case} --quiet)
+  set(args run ${case} --quiet ${SPLITSPH_SERIES_SET})
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/${prefix})
   foreach(run ${ARGN})
     if(run STREQUAL "threads2")
@@ -229,6 +230,18 @@ endforeach()
 splitsph_quick(ranks_run_np1 ranks_run_np3 ranks_run_np16 ranks_run_threads2 ranks_identical_np1_np3
                ranks_identical_np1_np16 ranks_identical_np1_threads2 ranks_identical_points_np1_np3
                ranks_identical_points_np1_np16 ranks_identical_points_np1_threads2)
+
+# The Hilbert partitioner (decomposition.partitioner: hilbert, mpi/sfc.hpp)
+# gives the same answer: the same dynamic dam break on 1, 4 and 16 ranks
+# (its rebalances move the cuts), and a restart from 16 ranks onto 3
+# (restart_hilbert_*, tests/restart_fixtures.cmake).
+set(SPLITSPH_SERIES_SET --set decomposition.partitioner=hilbert)
+invariance_series(hilbert ${SPLITSPH_RANKS_CASE} "" np1 np4 np16)
+restart_series(restart_hilbert ${SPLITSPH_TEST_CASES}/dambreak_dynamic_restart.yaml 1000 2000 16_3)
+unset(SPLITSPH_SERIES_SET)
+splitsph_quick(hilbert_run_np1 hilbert_run_np4 hilbert_run_np16 hilbert_identical_np1_np4 hilbert_identical_np1_np16
+               restart_hilbert_reference restart_hilbert_first_16_3 restart_hilbert_continue_16_3
+               restart_hilbert_identical_16_3)
 
 # The same in 3D: the 3D dam break at its coarse spacing (1350 particles)
 # with dynamic refinement (8 daughters; about 350 splits and 9 rebalances in

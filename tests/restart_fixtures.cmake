@@ -26,10 +26,10 @@ set(SPLITSPH_RESTART_IGNORED_ATTRS attribute_checksums ranks_written refine_seco
 
 # restart_series(PREFIX CASE FIRST_STEPS TOTAL_STEPS PAIRS...): the tests
 # PREFIX_reference, PREFIX_first_A_B, PREFIX_continue_A_B, PREFIX_identical_A_B
-# of the case file CASE, stopped at FIRST_STEPS and continued to TOTAL_STEPS
+# of the case file CASE (with the arguments in SPLITSPH_SERIES_SET, if set), stopped at FIRST_STEPS and continued to TOTAL_STEPS
 # (--set time.max_steps: the one thing varied).
 function(restart_series prefix case first total)
-  set(args run ${case} --quiet)
+  set(args run ${case} --quiet ${SPLITSPH_SERIES_SET})
   set(root ${SPLITSPH_RESTART_DIR}/${prefix})
   add_test(NAME ${prefix}_reference
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 1 --oversubscribe $<TARGET_FILE:splitsph>

@@ -27,9 +27,9 @@
 namespace {
 
 template <int Dim>
-void plan_matches_run(const std::string& file) {
+void plan_matches_run(const std::string& file, const std::vector<std::string>& set = {}) {
   const sph::mpi::Comm comm;
-  const sph::CaseConfig cfg = sph::load_case(file, {});
+  const sph::CaseConfig cfg = sph::load_case(file, set);
   sph::app::RunOptions ro;
   ro.case_file = file;
   ro.write_outputs = false;
@@ -44,6 +44,7 @@ void plan_matches_run(const std::string& file) {
   const sph::app::PlanReport plan = sph::app::make_plan(cfg, po);
 
   EXPECT_EQ(plan.first.map, dec.map()) << file << ": the plan's map is not the run's first map";
+  EXPECT_EQ(plan.first.cuts, dec.cuts()) << file << ": the plan's cuts are not the run's";
   const auto owned = comm.allgather(static_cast<std::uint64_t>(run.particles().n_owned));
   ASSERT_EQ(plan.first.owned.size(), owned.size());
   for (std::size_t r = 0; r < owned.size(); ++r)
@@ -80,9 +81,9 @@ void plan_matches_run(const std::string& file) {
 /// new map, the same imbalance after it (to round-off: the run sums the
 /// costs per rank in another order).
 template <int Dim>
-void rebalance_matches_run(const std::string& file) {
+void rebalance_matches_run(const std::string& file, const std::vector<std::string>& set = {}) {
   const sph::mpi::Comm comm;
-  const sph::CaseConfig cfg = sph::load_case(file, {});
+  const sph::CaseConfig cfg = sph::load_case(file, set);
   sph::app::RunOptions ro;
   ro.case_file = file;
   ro.write_outputs = false;
@@ -127,6 +128,24 @@ TEST(Plan, WaveRebalanceMatchesTheRun3D) {
 }
 TEST(Plan, WaveRebalanceMatchesTheRunPeriodic) {
   rebalance_matches_run<2>(SPLITSPH_SOURCE_DIR "/tests/cases/plan_periodic.yaml");
+}
+
+// The same with the Hilbert partitioner (mpi/sfc.hpp).
+const std::vector<std::string> kHilbert{"decomposition.partitioner=hilbert"};
+TEST(PlanHilbert, DamBreakMatchesTheRun) {
+  plan_matches_run<2>(SPLITSPH_SOURCE_DIR "/cases/dambreak.yaml", kHilbert);
+}
+TEST(PlanHilbert, PeriodicLayerMatchesTheRun) {
+  plan_matches_run<2>(SPLITSPH_SOURCE_DIR "/tests/cases/plan_periodic.yaml", kHilbert);
+}
+TEST(PlanHilbert, DamBreak3DMatchesTheRun) {
+  plan_matches_run<3>(SPLITSPH_SOURCE_DIR "/cases/dambreak_3d.yaml", kHilbert);
+}
+TEST(PlanHilbert, WaveRebalanceMatchesTheRun) {
+  rebalance_matches_run<2>(SPLITSPH_SOURCE_DIR "/cases/dambreak.yaml", kHilbert);
+}
+TEST(PlanHilbert, WaveRebalanceMatchesTheRun3D) {
+  rebalance_matches_run<3>(SPLITSPH_SOURCE_DIR "/cases/dambreak_3d.yaml", kHilbert);
 }
 
 }  // namespace

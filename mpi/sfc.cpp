@@ -1,0 +1,201 @@
+#include "mpi/sfc.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace sph::mpi {
+
+HilbertCurve::HilbertCurve(const BlockGrid& grid) : dims_(grid.dims) {
+  if (dims_.size() != 2 && dims_.size() != 3)
+    throw std::invalid_argument("HilbertCurve: 2 or 3 axes, " + std::to_string(dims_.size()) + " given");
+  const std::int64_t top = *std::max_element(dims_.begin(), dims_.end());
+  while ((std::int64_t{1} << bits_) < top) ++bits_;
+  if (static_cast<unsigned>(dims_.size()) * bits_ > 63)
+    throw std::invalid_argument("HilbertCurve: " + std::to_string(top) +
+                                " blocks along an axis need more than " + "63-bit keys");
+}
+
+std::uint64_t HilbertCurve::key(const std::int64_t* coords) const {
+  const auto n = dims_.size();
+  std::array<std::uint64_t, 3> X{};
+  for (std::size_t i = 0; i < n; ++i) X[i] = static_cast<std::uint64_t>(coords[i]);
+  // Skilling's AxestoTranspose: inverse undo, then Gray encode.
+  const std::uint64_t M = std::uint64_t{1} << (bits_ - 1);
+  for (std::uint64_t Q = M; Q > 1; Q >>= 1) {
+    const std::uint64_t P = Q - 1;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (X[i] & Q) {
+        X[0] ^= P;
+      } else {
+        const std::uint64_t t = (X[0] ^ X[i]) & P;
+        X[0] ^= t;
+        X[i] ^= t;
+      }
+    }
+  }
+  for (std::size_t i = 1; i < n; ++i) X[i] ^= X[i - 1];
+  std::uint64_t t = 0;
+  for (std::uint64_t Q = M; Q > 1; Q >>= 1)
+    if (X[n - 1] & Q) t ^= Q - 1;
+  for (std::size_t i = 0; i < n; ++i) X[i] ^= t;
+  // The transpose's bits interleaved, most significant first.
+  std::uint64_t k = 0;
+  for (int b = static_cast<int>(bits_) - 1; b >= 0; --b)
+    for (std::size_t i = 0; i < n; ++i) k = (k << 1) | ((X[i] >> b) & 1);
+  return k;
+}
+
+std::uint64_t HilbertCurve::key_of_block(std::int64_t k) const {
+  std::array<std::int64_t, 3> c{};
+  for (std::size_t d = dims_.size(); d-- > 0;) {
+    c[d] = k % dims_[d];
+    k /= dims_[d];
+  }
+  return key(c.data());
+}
+
+CurveLoad curve_load(const HilbertCurve& curve, const std::vector<double>& cost) {
+  std::vector<std::pair<std::uint64_t, double>> kc;
+  for (std::size_t k = 0; k < cost.size(); ++k)
+    if (cost[k] > 0) kc.emplace_back(curve.key_of_block(static_cast<std::int64_t>(k)), cost[k]);
+  std::sort(kc.begin(), kc.end());  // keys are distinct: the order is the curve's
+  CurveLoad l;
+  l.end = curve.end();
+  l.key.reserve(kc.size());
+  l.prefix.reserve(kc.size() + 1);
+  for (const auto& [key, c] : kc) {
+    l.key.push_back(key);
+    l.prefix.push_back(l.prefix.back() + c);
+  }
+  return l;
+}
+
+namespace {
+/// Boundary index i (the blocks before it: [0, i)) as a cut key.
+std::uint64_t key_at(const CurveLoad& l, std::size_t i) { return i < l.key.size() ? l.key[i] : l.end; }
+
+/// The boundary index of a cut key: the blocks with smaller keys.
+std::size_t index_of(const CurveLoad& l, std::uint64_t cut) {
+  return static_cast<std::size_t>(std::lower_bound(l.key.begin(), l.key.end(), cut) - l.key.begin());
+}
+
+CutKeys keys_of(const CurveLoad& l, const std::vector<std::size_t>& at) {
+  CutKeys c(at.size());
+  for (std::size_t p = 0; p < at.size(); ++p) c[p] = key_at(l, at[p]);
+  c.front() = 0;
+  c.back() = l.end;
+  return c;
+}
+}  // namespace
+
+CutKeys equal_cost_cuts(const CurveLoad& l, int nparts) {
+  const auto P = static_cast<std::size_t>(nparts);
+  const std::size_t n = l.key.size();
+  std::vector<std::size_t> at(P + 1, 0);
+  at[P] = n;
+  for (std::size_t p = 1; p < P; ++p) {
+    const double target = l.total() * static_cast<double>(p) / static_cast<double>(nparts);
+    std::size_t i = static_cast<std::size_t>(std::lower_bound(l.prefix.begin(), l.prefix.end(), target) -
+                                             l.prefix.begin());
+    i = std::min(i, n);
+    if (i > 0 && target - l.prefix[i - 1] <= l.prefix[i] - target) --i;  // the closer boundary
+    at[p] = std::max(i, at[p - 1]);
+  }
+  return keys_of(l, at);
+}
+
+namespace {
+/// One sweep of shifted_cuts over the boundary indices `at`: `up` moves
+/// cuts down the curve so that each range ends within U of its start
+/// (from the first range on), else cuts up so that each starts within U of
+/// its end (from the last range on).
+void sweep(const CurveLoad& l, double U, bool up, std::vector<std::size_t>& at) {
+  const std::size_t P = at.size() - 1;
+  if (up) {
+    for (std::size_t p = 1; p < P; ++p) {
+      const double limit = l.prefix[at[p - 1]] + U;
+      const auto j = static_cast<std::size_t>(std::upper_bound(l.prefix.begin(), l.prefix.end(), limit) -
+                                              l.prefix.begin()) -
+                     1;
+      at[p] = std::max(at[p - 1], std::min(at[p], j));
+    }
+  } else {
+    for (std::size_t p = P - 1; p >= 1; --p) {
+      const double limit = l.prefix[at[p + 1]] - U;
+      const auto j = static_cast<std::size_t>(std::lower_bound(l.prefix.begin(), l.prefix.end(), limit) -
+                                              l.prefix.begin());
+      at[p] = std::min(at[p + 1], std::max(at[p], j));
+    }
+  }
+}
+}  // namespace
+
+CutKeys shifted_cuts(const CurveLoad& l, const CutKeys& old, double tolerance, int nparts) {
+  const auto P = static_cast<std::size_t>(nparts);
+  const double U = (1 + tolerance) * l.total() / static_cast<double>(nparts);
+  std::vector<std::size_t> at(P + 1);
+  for (std::size_t p = 0; p <= P; ++p) at[p] = index_of(l, old[p]);
+  at[0] = 0;
+  at[P] = l.key.size();
+  // Both orders (the excess carried up the curve first, or down it first);
+  // the one whose cuts move the least cost.
+  std::vector<std::size_t> best;
+  double least = 0;
+  for (const bool up_first : {true, false}) {
+    std::vector<std::size_t> a = at;
+    sweep(l, U, up_first, a);
+    sweep(l, U, !up_first, a);
+    double shift = 0;
+    for (std::size_t p = 1; p < P; ++p) shift += std::abs(l.prefix[a[p]] - l.prefix[at[p]]);
+    if (best.empty() || shift < least) best = std::move(a), least = shift;
+  }
+  return keys_of(l, best);
+}
+
+double cuts_imbalance(const CurveLoad& l, const CutKeys& cuts) {
+  if (!(l.total() > 0)) return 1.0;
+  const std::size_t P = cuts.size() - 1;
+  double top = 0;
+  for (std::size_t p = 0; p < P; ++p)
+    top = std::max(top, l.prefix[index_of(l, cuts[p + 1])] - l.prefix[index_of(l, cuts[p])]);
+  return top / (l.total() / static_cast<double>(P));
+}
+
+std::vector<int> map_of_cuts(const HilbertCurve& curve, const BlockGrid& grid, const CutKeys& cuts) {
+  const std::int64_t n = grid.count();
+  std::vector<int> map(static_cast<std::size_t>(n));
+#pragma omp parallel for schedule(static)
+  for (std::int64_t k = 0; k < n; ++k)
+    map[static_cast<std::size_t>(k)] = owner_of_key(cuts, curve.key_of_block(k));
+  return map;
+}
+
+CutKeys first_cuts(const BlockGrid& grid, const std::vector<double>& cost, int nparts) {
+  return equal_cost_cuts(curve_load(HilbertCurve(grid), cost), nparts);
+}
+
+std::optional<CutKeys> rebalanced_cuts(const BlockGrid& grid, const CutKeys& old,
+                                       const std::vector<double>& cost, int nparts, double trigger) {
+  const CurveLoad l = curve_load(HilbertCurve(grid), cost);
+  const double tolerance = std::max(0.0, (trigger - 1) / 2);
+  CutKeys best = shifted_cuts(l, old, tolerance, nparts);
+  double imb = cuts_imbalance(l, best);
+  if (imb > 1 + tolerance) {
+    CutKeys eq = equal_cost_cuts(l, nparts);
+    if (const double e = cuts_imbalance(l, eq); e < imb) best = std::move(eq), imb = e;
+  }
+  if (!(imb < cuts_imbalance(l, old))) return std::nullopt;
+  return best;
+}
+
+CutKeys all_on_rank0(const BlockGrid& grid, int nparts) {
+  CutKeys c(static_cast<std::size_t>(nparts) + 1, HilbertCurve(grid).end());
+  c[0] = 0;
+  return c;
+}
+
+}  // namespace sph::mpi

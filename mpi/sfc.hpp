@@ -1,0 +1,98 @@
+// The space-filling-curve partition (decomposition.partitioner: hilbert):
+// the blocks ordered along a Hilbert curve, the curve cut into one range of
+// keys per rank with equal cost (no SPH here). The owner of a block is the
+// range its key falls in, found by binary search over the nparts + 1 cut
+// keys; a rebalance moves the old cuts the least that brings every range
+// under the tolerance, so that only particles near the cuts move.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "mpi/partition.hpp"
+
+namespace sph::mpi {
+
+/// The Hilbert curve of the power-of-two grid (side 2^bits on every axis)
+/// enclosing a block grid of 2 or 3 axes (Skilling's transpose, "Programming
+/// the Hilbert curve", AIP Conf. Proc. 707, 2004). Periodic axes are cut
+/// like the others.
+class HilbertCurve {
+ public:
+  /// Throws std::invalid_argument when the keys would not fit in 63 bits.
+  explicit HilbertCurve(const BlockGrid& grid);
+  int bits() const { return bits_; }
+  /// One past the largest key.
+  std::uint64_t end() const { return std::uint64_t{1} << (static_cast<unsigned>(dims_.size()) * bits_); }
+  /// The key of the block at these coordinates (one per axis).
+  std::uint64_t key(const std::int64_t* coords) const;
+  /// The key of block k (row-major, the last axis fastest).
+  std::uint64_t key_of_block(std::int64_t k) const;
+
+ private:
+  std::vector<std::int64_t> dims_;
+  unsigned bits_ = 1;
+};
+
+/// nparts + 1 keys: rank p owns the keys [cuts[p], cuts[p + 1]); cuts[0] =
+/// 0, cuts[nparts] = HilbertCurve::end(). Equal cuts: an empty range.
+using CutKeys = std::vector<std::uint64_t>;
+
+/// The range `key` falls in: the last p with cuts[p] <= key (O(log nparts)).
+inline int owner_of_key(const CutKeys& cuts, std::uint64_t key) {
+  std::size_t lo = 0, hi = cuts.size() - 1;  // cuts[lo] <= key < cuts[hi]
+  while (hi - lo > 1) {
+    const std::size_t mid = (lo + hi) / 2;
+    (cuts[mid] <= key ? lo : hi) = mid;
+  }
+  return static_cast<int>(lo);
+}
+
+/// The blocks with cost, in curve order: their keys and the cost before
+/// each (prefix[i] = the cost of the blocks before the i-th, prefix.size()
+/// = keys + 1).
+struct CurveLoad {
+  std::vector<std::uint64_t> key;
+  std::vector<double> prefix{0.0};
+  std::uint64_t end = 1;
+  double total() const { return prefix.back(); }
+};
+CurveLoad curve_load(const HilbertCurve& curve, const std::vector<double>& cost);
+
+/// Cuts at equal cost: cut p at the block boundary whose cost before it is
+/// closest to p / nparts of the total.
+CutKeys equal_cost_cuts(const CurveLoad& load, int nparts);
+
+/// The old cuts, moved to make every range's cost at most (1 + tolerance) x
+/// the mean: a sweep from the first range on, each range ending where its
+/// cost would pass the bound (or at its old cut), then one from the last
+/// range on, each starting where the cost to its end would; or the two
+/// sweeps in the other order, whichever moves the cuts across less cost. A
+/// range gives away only its excess, and a neighbour with room takes it
+/// without passing it on; the excess travels one way along the curve. A
+/// block costing more than the bound stays whole, so the bound can then be
+/// missed.
+CutKeys shifted_cuts(const CurveLoad& load, const CutKeys& old, double tolerance, int nparts);
+
+/// max/mean of the cost per range.
+double cuts_imbalance(const CurveLoad& load, const CutKeys& cuts);
+
+/// The block -> rank map of the cuts (every block, empty ones included).
+std::vector<int> map_of_cuts(const HilbertCurve& curve, const BlockGrid& grid, const CutKeys& cuts);
+
+/// The first cuts of a run (BlockDecomposition::initial_partition): equal
+/// cost on the scene's block costs.
+CutKeys first_cuts(const BlockGrid& grid, const std::vector<double>& cost, int nparts);
+
+/// The cuts a rebalance adopts (BlockDecomposition::rebalance): the shifted
+/// cuts with tolerance (trigger - 1) / 2, or the equal-cost cuts where those
+/// balance better and the shifted ones miss the tolerance (blocks too coarse
+/// for it); nullopt keeps `old` when neither lowers its imbalance.
+std::optional<CutKeys> rebalanced_cuts(const BlockGrid& grid, const CutKeys& old,
+                                       const std::vector<double>& cost, int nparts, double trigger);
+
+/// Cuts giving every block to rank 0 (a decomposition before its first partition).
+CutKeys all_on_rank0(const BlockGrid& grid, int nparts);
+
+}  // namespace sph::mpi
