@@ -462,10 +462,10 @@ decomposition:
   #   metis - METIS on the block graph (rank 0), repartitioned from scratch at
   #     a rebalance and relabelled to overlap the old map;
   #   hilbert - the blocks ordered along a Hilbert curve, cut into one range of
-  #     equal cost per rank; a rebalance moves the old cuts the least that
-  #     brings every rank's cost under (1 + rebalance_trigger) / 2 times the
-  #     mean, so that few particles move (docs/hpc.md, "Space-filling-curve
-  #     partition").
+  #     equal cost per rank; a rebalance moves the old cuts, moving the least
+  #     cost, until every rank's cost is at most 1 + 0.8 (rebalance_trigger -
+  #     1) times the mean (1.04 at the default trigger), so that few particles
+  #     move (docs/hpc.md, "Space-filling-curve partition").
   partitioner: metis
 
 # Limits of the machine, checked before anything is allocated.

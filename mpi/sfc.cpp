@@ -70,6 +70,7 @@ CurveLoad curve_load(const HilbertCurve& curve, const std::vector<double>& cost)
   for (const auto& [key, c] : kc) {
     l.key.push_back(key);
     l.prefix.push_back(l.prefix.back() + c);
+    l.max_block = std::max(l.max_block, c);
   }
   return l;
 }
@@ -109,51 +110,97 @@ CutKeys equal_cost_cuts(const CurveLoad& l, int nparts) {
 }
 
 namespace {
-/// One sweep of shifted_cuts over the boundary indices `at`: `up` moves
-/// cuts down the curve so that each range ends within U of its start
-/// (from the first range on), else cuts up so that each starts within U of
-/// its end (from the last range on).
-void sweep(const CurveLoad& l, double U, bool up, std::vector<std::size_t>& at) {
-  const std::size_t P = at.size() - 1;
-  if (up) {
-    for (std::size_t p = 1; p < P; ++p) {
-      const double limit = l.prefix[at[p - 1]] + U;
-      const auto j = static_cast<std::size_t>(std::upper_bound(l.prefix.begin(), l.prefix.end(), limit) -
-                                              l.prefix.begin()) -
-                     1;
-      at[p] = std::max(at[p - 1], std::min(at[p], j));
-    }
-  } else {
-    for (std::size_t p = P - 1; p >= 1; --p) {
-      const double limit = l.prefix[at[p + 1]] - U;
-      const auto j = static_cast<std::size_t>(std::lower_bound(l.prefix.begin(), l.prefix.end(), limit) -
-                                              l.prefix.begin());
-      at[p] = std::min(at[p + 1], std::max(at[p], j));
-    }
+/// A convex piecewise-linear function of one variable by its breakpoints
+/// ("slope trick"): each breakpoint left of the minimum lowers the slope by
+/// its count, each right of it raises it; `shift` adds to every breakpoint
+/// of its side.
+struct Side {
+  std::vector<std::pair<double, double>> heap;  ///< (position - shift, count)
+  double shift = 0;
+  bool max_heap = true;
+  bool before(const std::pair<double, double>& a, const std::pair<double, double>& b) const {
+    return max_heap ? a.first < b.first : a.first > b.first;
   }
-}
+  void push(double x, double count) {
+    heap.emplace_back(x - shift, count);
+    std::push_heap(heap.begin(), heap.end(), [this](const auto& a, const auto& b) { return before(a, b); });
+  }
+  double top() const { return heap.front().first + shift; }
+  /// Takes one unit of slope off the top breakpoint; returns its position.
+  double pop_unit() {
+    const double x = top();
+    if (--heap.front().second <= 0) {
+      std::pop_heap(heap.begin(), heap.end(), [this](const auto& a, const auto& b) { return before(a, b); });
+      heap.pop_back();
+    }
+    return x;
+  }
+};
 }  // namespace
 
 CutKeys shifted_cuts(const CurveLoad& l, const CutKeys& old, double tolerance, int nparts) {
   const auto P = static_cast<std::size_t>(nparts);
-  const double U = (1 + tolerance) * l.total() / static_cast<double>(nparts);
-  std::vector<std::size_t> at(P + 1);
-  for (std::size_t p = 0; p <= P; ++p) at[p] = index_of(l, old[p]);
-  at[0] = 0;
-  at[P] = l.key.size();
-  // Both orders (the excess carried up the curve first, or down it first);
-  // the one whose cuts move the least cost.
-  std::vector<std::size_t> best;
-  double least = 0;
-  for (const bool up_first : {true, false}) {
-    std::vector<std::size_t> a = at;
-    sweep(l, U, up_first, a);
-    sweep(l, U, !up_first, a);
-    double shift = 0;
-    for (std::size_t p = 1; p < P; ++p) shift += std::abs(l.prefix[a[p]] - l.prefix[at[p]]);
-    if (best.empty() || shift < least) best = std::move(a), least = shift;
+  const double T = l.total();
+  // The bound less half the largest block, so that few ranges pass the
+  // bound once the cuts are rounded to the nearest block boundary.
+  const double mean = T / static_cast<double>(nparts);
+  const double U = std::max(mean, (1 + tolerance) * mean - 0.5 * l.max_block);
+  // The old cuts as costs before them (in the new costs): F[p].
+  std::vector<double> F(P + 1);
+  for (std::size_t p = 0; p <= P; ++p) F[p] = l.prefix[index_of(l, old[p])];
+  // The new cuts' costs G minimise sum_p |G[p] - F[p]| (the cost that changes
+  // rank, while cuts move less than a range) with 0 <= G[p + 1] - G[p] <= U,
+  // G[0] = 0, G[P] = T: d_p(x), the least sum up to cut p with G[p] = x, is
+  // convex; d_{p+1}(y) = min over x in [y - U, y] of d_p(x) + |y - F[p+1]|
+  // shifts d_p's right side by U and adds the kink at F[p+1]. The cuts are
+  // recovered backwards from G[P] = T, each the minimiser of d_p clamped to
+  // the window the next cut allows. The excess of a range goes both ways
+  // along the curve, to the nearest ranges with room.
+  Side left{{}, 0, true}, right{{}, 0, false};
+  const double wall = static_cast<double>(P) + 2;  // steeper than any sum of |.|: G[0] = 0
+  left.push(0, wall);
+  right.push(0, wall);
+  std::vector<double> argmin(P + 1, 0.0);
+  for (std::size_t p = 1; p < P; ++p) {
+    right.shift += U;
+    const double c = F[p];
+    left.push(c, 1);  // (x - c)^+
+    right.push(left.pop_unit(), 1);
+    right.push(c, 1);  // (c - x)^+
+    left.push(right.pop_unit(), 1);
+    argmin[p] = std::clamp(c, left.top(), right.top());
   }
-  return keys_of(l, best);
+  std::vector<double> G(P + 1, T);
+  G[0] = 0;
+  for (std::size_t p = P - 1; p >= 1; --p) G[p] = std::clamp(argmin[p], G[p + 1] - U, G[p + 1]);
+  // Each cut at the block boundary nearest its cost.
+  std::vector<std::size_t> at(P + 1, 0);
+  at[P] = l.key.size();
+  for (std::size_t p = 1; p < P; ++p) {
+    auto i =
+        static_cast<std::size_t>(std::lower_bound(l.prefix.begin(), l.prefix.end(), G[p]) - l.prefix.begin());
+    i = std::min(i, l.key.size());
+    if (i > 0 && G[p] - l.prefix[i - 1] <= l.prefix[i] - G[p]) --i;
+    at[p] = std::max(i, at[p - 1]);
+  }
+  // The rounding repaired: from the first range on, each ending where its
+  // cost would pass the bound (or before); then from the last range on,
+  // each starting where the cost to its end would (or after).
+  const double bound = (1 + tolerance) * mean;
+  for (std::size_t p = 1; p < P; ++p) {
+    const double limit = l.prefix[at[p - 1]] + bound;
+    const auto j = static_cast<std::size_t>(std::upper_bound(l.prefix.begin(), l.prefix.end(), limit) -
+                                            l.prefix.begin()) -
+                   1;
+    at[p] = std::max(at[p - 1], std::min(at[p], j));
+  }
+  for (std::size_t p = P - 1; p >= 1; --p) {
+    const double limit = l.prefix[at[p + 1]] - bound;
+    const auto j = static_cast<std::size_t>(std::lower_bound(l.prefix.begin(), l.prefix.end(), limit) -
+                                            l.prefix.begin());
+    at[p] = std::min(at[p + 1], std::max(at[p], j));
+  }
+  return keys_of(l, at);
 }
 
 double cuts_imbalance(const CurveLoad& l, const CutKeys& cuts) {
@@ -181,10 +228,11 @@ CutKeys first_cuts(const BlockGrid& grid, const std::vector<double>& cost, int n
 std::optional<CutKeys> rebalanced_cuts(const BlockGrid& grid, const CutKeys& old,
                                        const std::vector<double>& cost, int nparts, double trigger) {
   const CurveLoad l = curve_load(HilbertCurve(grid), cost);
-  const double tolerance = std::max(0.0, (trigger - 1) / 2);
+  const double tolerance = std::max(0.0, 0.8 * (trigger - 1));
   CutKeys best = shifted_cuts(l, old, tolerance, nparts);
   double imb = cuts_imbalance(l, best);
-  if (imb > 1 + tolerance) {
+  const double mean = l.total() / static_cast<double>(nparts);
+  if (mean > 0 && imb > 1 + tolerance + l.max_block / mean) {
     CutKeys eq = equal_cost_cuts(l, nparts);
     if (const double e = cuts_imbalance(l, eq); e < imb) best = std::move(eq), imb = e;
   }

@@ -56,6 +56,7 @@ struct CurveLoad {
   std::vector<std::uint64_t> key;
   std::vector<double> prefix{0.0};
   std::uint64_t end = 1;
+  double max_block = 0;  ///< the largest block's cost
   double total() const { return prefix.back(); }
 };
 CurveLoad curve_load(const HilbertCurve& curve, const std::vector<double>& cost);
@@ -64,15 +65,15 @@ CurveLoad curve_load(const HilbertCurve& curve, const std::vector<double>& cost)
 /// closest to p / nparts of the total.
 CutKeys equal_cost_cuts(const CurveLoad& load, int nparts);
 
-/// The old cuts, moved to make every range's cost at most (1 + tolerance) x
-/// the mean: a sweep from the first range on, each range ending where its
-/// cost would pass the bound (or at its old cut), then one from the last
-/// range on, each starting where the cost to its end would; or the two
-/// sweeps in the other order, whichever moves the cuts across less cost. A
-/// range gives away only its excess, and a neighbour with room takes it
-/// without passing it on; the excess travels one way along the curve. A
-/// block costing more than the bound stays whole, so the bound can then be
-/// missed.
+/// The old cuts moved to make every range's cost at most (1 + tolerance) x
+/// the mean, moving the least cost across them (the sum over the cuts of
+/// the cost between a cut's old and new place, minimised exactly by a
+/// convex recursion over the cuts, O(nparts log nparts)): a range gives
+/// away only its excess, both ways along the curve, to the nearest ranges
+/// with room (the bound lowered by half the largest block for this). Each
+/// cut then goes to the nearest block boundary, and a sweep each way moves
+/// the cuts of a range still over the bound inwards; a block costing more
+/// than the bound stays whole, so the bound can then be missed.
 CutKeys shifted_cuts(const CurveLoad& load, const CutKeys& old, double tolerance, int nparts);
 
 /// max/mean of the cost per range.
@@ -86,9 +87,10 @@ std::vector<int> map_of_cuts(const HilbertCurve& curve, const BlockGrid& grid, c
 CutKeys first_cuts(const BlockGrid& grid, const std::vector<double>& cost, int nparts);
 
 /// The cuts a rebalance adopts (BlockDecomposition::rebalance): the shifted
-/// cuts with tolerance (trigger - 1) / 2, or the equal-cost cuts where those
-/// balance better and the shifted ones miss the tolerance (blocks too coarse
-/// for it); nullopt keeps `old` when neither lowers its imbalance.
+/// cuts with tolerance 0.8 (trigger - 1) (1.04 x the mean at the default
+/// trigger, room below it for the flow), or the equal-cost cuts where those
+/// balance better and the shifted ones miss the tolerance by more than the
+/// largest block; nullopt keeps `old` when neither lowers its imbalance.
 std::optional<CutKeys> rebalanced_cuts(const BlockGrid& grid, const CutKeys& old,
                                        const std::vector<double>& cost, int nparts, double trigger);
 

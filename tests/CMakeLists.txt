@@ -239,8 +239,8 @@ set(SPLITSPH_SERIES_SET --set decomposition.partitioner=hilbert)
 invariance_series(hilbert ${SPLITSPH_RANKS_CASE} "" np1 np4 np16)
 restart_series(restart_hilbert ${SPLITSPH_TEST_CASES}/dambreak_dynamic_restart.yaml 1000 2000 16_3)
 unset(SPLITSPH_SERIES_SET)
-splitsph_quick(hilbert_run_np1 hilbert_run_np4 hilbert_run_np16 hilbert_identical_np1_np4 hilbert_identical_np1_np16
-               restart_hilbert_reference restart_hilbert_first_16_3 restart_hilbert_continue_16_3
+# quick: 1 against 4 ranks, and the restart 16 -> 3 (the 16-rank run in the full suite).
+splitsph_quick(hilbert_run_np1 hilbert_run_np4 hilbert_identical_np1_np4 restart_hilbert_reference restart_hilbert_first_16_3 restart_hilbert_continue_16_3
                restart_hilbert_identical_16_3)
 
 # The same in 3D: the 3D dam break at its coarse spacing (1350 particles)

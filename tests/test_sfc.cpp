@@ -130,13 +130,14 @@ TEST(Hilbert, ShiftedCutsMeetTheBoundAndMoveLittle) {
     moved += smap[k] != map[k] ? wave[k] : 0;
     moved_eq += emap[k] != map[k] ? wave[k] : 0;
   }
-  // (1 + 0.025) x the mean, and the block granularity: 30 x 1.3 of a mean of 1900.
-  EXPECT_LE(sph::mpi::map_imbalance(smap, wave, P), 1.025 + 39 / (total / P));
+  // 1 + 0.8 (trigger - 1) x the mean, exactly: a block (39) is far less than the mean (1900).
+  EXPECT_LE(sph::mpi::map_imbalance(smap, wave, P), 1.04 + 1e-12);
   EXPECT_LT(moved, 0.5 * moved_eq) << "moved " << moved << ", equal-cost cuts " << moved_eq;
-  // The wave's rank sheds 0.275 of a mean through neighbours with 0.03 of
-  // a mean to spare each: about 9 cuts moving 0.275, 0.245, ... of a mean,
-  // 1.3 means = 2 % of the total (measured 2.7 %, the blocks' granularity).
-  EXPECT_LT(moved / total, 0.04) << moved_eq / total;
+  // The wave's rank sheds 0.26 of a mean (1.3 -> 1.04), half each way along
+  // the curve, through neighbours with about 0.035 of a mean to spare: cuts
+  // moving 0.13, 0.095, 0.06, 0.025 of a mean on each side, 0.6 means = 1 %
+  // of the total (measured 1.0 %; new equal-cost cuts: 7.4 %).
+  EXPECT_LT(moved / total, 0.02) << moved / total << " against " << moved_eq / total;
   // A balanced load is kept: no cut moves.
   EXPECT_FALSE(sph::mpi::rebalanced_cuts(g, cuts, cost, P, 1.05).has_value());
 }
@@ -149,7 +150,8 @@ TEST(Hilbert, ShiftedCutsFromOneRankSpreadTheLoad) {
   const auto fresh = sph::mpi::rebalanced_cuts(g, sph::mpi::all_on_rank0(g, P), cost, P, 1.05);
   ASSERT_TRUE(fresh.has_value());
   const auto map = sph::mpi::map_of_cuts(sph::mpi::HilbertCurve(g), g, *fresh);
-  EXPECT_LE(sph::mpi::map_imbalance(map, cost, P), 1.025 + 1.0 / 640);
+  // The bound 1 + 0.8 (trigger - 1), exactly: blocks of cost 1 fit it.
+  EXPECT_LE(sph::mpi::map_imbalance(map, cost, P), 1.04 + 1e-12);
 }
 
 }  // namespace

@@ -815,15 +815,16 @@ void declare_machine(Section<C>& top) {
           "Also check the imbalance every this many steps (0: only after refinement waves), so that the flow "
           "alone moving the load is followed. The check is one pass over the owned particles and an "
           "all-gather of one number (METIS runs only past the trigger).");
-  d.choice("partitioner", &Dc::partitioner,
-           {{"metis", PartitionerChoice::Metis,
-             "METIS on the block graph (rank 0), repartitioned from scratch at a rebalance and relabelled "
-             "to overlap the old map;"},
-            {"hilbert", PartitionerChoice::Hilbert,
-             "the blocks ordered along a Hilbert curve, cut into one range of equal cost per rank; a "
-             "rebalance moves the old cuts the least that brings every rank's cost under (1 + "
-             "rebalance_trigger) / 2 times the mean, so that few particles move (docs/hpc.md, "
-             "\"Space-filling-curve partition\")."}})
+  d.choice(
+       "partitioner", &Dc::partitioner,
+       {{"metis", PartitionerChoice::Metis,
+         "METIS on the block graph (rank 0), repartitioned from scratch at a rebalance and relabelled "
+         "to overlap the old map;"},
+        {"hilbert", PartitionerChoice::Hilbert,
+         "the blocks ordered along a Hilbert curve, cut into one range of equal cost per rank; a "
+         "rebalance moves the old cuts, moving the least cost, until every rank's cost is at most 1 + 0.8 "
+         "(rebalance_trigger - 1) times the mean (1.04 at the default trigger), so that few particles "
+         "move (docs/hpc.md, \"Space-filling-curve partition\")."}})
       .def(PartitionerChoice::Metis)
       .doc("How the blocks are given to ranks. The answer is the same to the bit with either.");
   auto r = top.section("run").doc("Limits of the machine, checked before anything is allocated.");
