@@ -23,6 +23,42 @@ void bcast_map_from_root(std::vector<int>& map, MPI_Comm comm) {
                  });
 }
 
+constexpr int kTagCosts = 300;
+
+/// Every rank's (key, cost) pairs on rank 0, in rank order (empty
+/// elsewhere); point to point, in pieces of at most max_message_bytes().
+std::vector<std::pair<std::uint64_t, double>> gather_pairs_to_root(
+    const std::vector<std::pair<std::uint64_t, double>>& mine, const Comm& comm) {
+  const std::size_t piece = std::max<std::size_t>(1, max_message_bytes() / sizeof(double));
+  std::vector<std::uint64_t> keys(mine.size());
+  std::vector<double> costs(mine.size());
+  for (std::size_t i = 0; i < mine.size(); ++i) keys[i] = mine[i].first, costs[i] = mine[i].second;
+  if (!comm.root()) {
+    std::uint64_t n = mine.size();
+    MPI_Send(&n, 1, MPI_UINT64_T, 0, kTagCosts, comm.raw());
+    for_each_piece(mine.size(), piece, [&](std::size_t at, std::size_t m) {
+      MPI_Send(keys.data() + at, static_cast<int>(m), MPI_UINT64_T, 0, kTagCosts + 1, comm.raw());
+      MPI_Send(costs.data() + at, static_cast<int>(m), MPI_DOUBLE, 0, kTagCosts + 2, comm.raw());
+    });
+    return {};
+  }
+  std::vector<std::pair<std::uint64_t, double>> all = mine;
+  for (int r = 1; r < comm.size(); ++r) {
+    std::uint64_t n = 0;
+    MPI_Recv(&n, 1, MPI_UINT64_T, r, kTagCosts, comm.raw(), MPI_STATUS_IGNORE);
+    keys.resize(n);
+    costs.resize(n);
+    for_each_piece(n, piece, [&](std::size_t at, std::size_t m) {
+      MPI_Recv(keys.data() + at, static_cast<int>(m), MPI_UINT64_T, r, kTagCosts + 1, comm.raw(),
+               MPI_STATUS_IGNORE);
+      MPI_Recv(costs.data() + at, static_cast<int>(m), MPI_DOUBLE, r, kTagCosts + 2, comm.raw(),
+               MPI_STATUS_IGNORE);
+    });
+    for (std::size_t i = 0; i < n; ++i) all.emplace_back(keys[i], costs[i]);
+  }
+  return all;
+}
+
 /// Broadcasts cut keys (nparts + 1 of them) from rank 0.
 void bcast_cuts_from_root(CutKeys& cuts, MPI_Comm comm) {
   for_each_piece(cuts.size(), std::max<std::size_t>(1, max_message_bytes() / sizeof(std::uint64_t)),
@@ -141,19 +177,23 @@ std::vector<double> BlockDecomposition<Dim>::allgatherv(const std::vector<double
 
 template <int Dim>
 void BlockDecomposition<Dim>::initial_partition(const Enumerator& scene) {
-  std::vector<double> cost(static_cast<std::size_t>(layout_.grid.count()), 0.0);
-  scene([&](const V& x, double c) { cost[static_cast<std::size_t>(block_of(x))] += c; });
-  std::vector<int> map;
+  const auto weigh = [&] {
+    std::vector<double> cost(static_cast<std::size_t>(layout_.grid.count()), 0.0);
+    scene([&](const V& x, double c) { cost[static_cast<std::size_t>(block_of(x))] += c; });
+    return cost;
+  };
   if (curve_) {
-    // Every rank makes the map from rank 0's cuts.
+    // Rank 0 alone weighs the scene; every rank makes its map from rank 0's cuts, in place.
     CutKeys cuts(static_cast<std::size_t>(size()) + 1);
-    if (comm_.root()) cuts = first_cuts(layout_.grid, cost, size());
+    if (comm_.root()) cuts = first_cuts(layout_.grid, weigh(), size());
     bcast_cuts_from_root(cuts, comm_.raw());
     cuts_ = std::move(cuts);
-    map_ = map_of_cuts(*curve_, layout_.grid, cuts_);
+    fill_map_of_cuts(*curve_, cuts_, map_);
     update_peers();
     return;
   }
+  const std::vector<double> cost = weigh();
+  std::vector<int> map;
   if (comm_.root()) {
     std::string why;
     map = first_map(layout_.grid, cost, size(), !fail_partition_, &why);
@@ -413,10 +453,20 @@ RebalanceStats BlockDecomposition<Dim>::rebalance(ParticleSet<Dim>& ps, double t
   st.imbalance_before = imbalance(ps);
   st.imbalance_after = st.imbalance_before;
   if (size() == 1 || (!force && st.imbalance_before <= trigger)) return st;
-  const auto cost = block_cost(ps);
   st.attempted = true;
+  if (curve_) {
+    if (rebalanced_curve(ps, trigger)) {
+      const auto m = migrate_to_owners(ps, true);
+      st.moved = comm_.sum(m.sent);
+      st.changed = true;
+      st.imbalance_after = imbalance(ps);
+    }
+    st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return st;
+  }
+  const auto cost = block_cost(ps);
   std::vector<int> map;
-  if (rebalanced(cost, trigger, &map)) {
+  if (rebalanced(cost, &map)) {
     const auto m = set_map(ps, map);
     st.moved = comm_.sum(m.sent);
     st.changed = true;
@@ -427,23 +477,43 @@ RebalanceStats BlockDecomposition<Dim>::rebalance(ParticleSet<Dim>& ps, double t
 }
 
 template <int Dim>
-bool BlockDecomposition<Dim>::rebalanced(const std::vector<double>& cost, double trigger,
-                                         std::vector<int>* map) {
-  int adopt = 0;
-  if (curve_) {
-    // Rank 0's cuts to every rank, each making the map from them.
-    CutKeys cuts(cuts_.size());
-    if (comm_.root()) {
-      auto fresh = rebalanced_cuts(layout_.grid, cuts_, cost, size(), trigger);
-      if (fresh) cuts = std::move(*fresh), adopt = 1;
-    }
-    MPI_Bcast(&adopt, 1, MPI_INT, 0, comm_.raw());
-    if (!adopt) return false;
-    bcast_cuts_from_root(cuts, comm_.raw());
-    cuts_ = std::move(cuts);
-    *map = map_of_cuts(*curve_, layout_.grid, cuts_);
-    return true;
+bool BlockDecomposition<Dim>::rebalanced_curve(const ParticleSet<Dim>& ps, double trigger) {
+  // Each rank's cost per block of its particles, (key, cost) pairs merged
+  // by key: on rank 0, in rank order, the blocks along the curve.
+  std::vector<std::pair<std::uint64_t, double>> mine(ps.n_owned);
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    mine[i] = {curve_->key_of_block(block_of(ps.x[i])), particle_cost(ps, i)};
+  std::stable_sort(mine.begin(), mine.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < mine.size(); ++i) {
+    if (n > 0 && mine[n - 1].first == mine[i].first)
+      mine[n - 1].second += mine[i].second;
+    else
+      mine[n++] = mine[i];
   }
+  mine.resize(n);
+  mine.shrink_to_fit();
+  auto all = gather_pairs_to_root(mine, comm_);
+  mine = {};
+  int adopt = 0;
+  CutKeys cuts(cuts_.size());
+  if (comm_.root()) {
+    auto fresh = rebalanced_cuts(curve_load(std::move(all), curve_->end()), cuts_, size(), trigger);
+    if (fresh) cuts = std::move(*fresh), adopt = 1;
+  }
+  MPI_Bcast(&adopt, 1, MPI_INT, 0, comm_.raw());
+  if (!adopt) return false;
+  // Rank 0's cuts to every rank, each making its map from them in place.
+  bcast_cuts_from_root(cuts, comm_.raw());
+  cuts_ = std::move(cuts);
+  fill_map_of_cuts(*curve_, cuts_, map_);
+  update_peers();
+  return true;
+}
+
+template <int Dim>
+bool BlockDecomposition<Dim>::rebalanced(const std::vector<double>& cost, std::vector<int>* map) {
+  int adopt = 0;
   map->assign(map_.size(), 0);
   if (comm_.root()) {
     std::string why;

@@ -120,7 +120,12 @@ class BlockDecomposition final : public Decomposition<Dim> {
   void update_border(double range);
   MigrationStats migrate_to_owners(ParticleSet<Dim>& ps, bool all_peers);
   /// The map of a rebalance, from rank 0 to every rank: true when one is adopted (into *map).
-  bool rebalanced(const std::vector<double>& cost, double trigger, std::vector<int>* map);
+  bool rebalanced(const std::vector<double>& cost, std::vector<int>* map);
+  /// The Hilbert rebalance: each rank's costs per block of its particles
+  /// gathered on rank 0 (no per-block vector over the grid on any rank),
+  /// rank 0's new cuts to every rank, map_ rewritten in place; true when
+  /// new cuts are adopted (the particles then still to migrate).
+  bool rebalanced_curve(const ParticleSet<Dim>& ps, double trigger);
 
   const Comm& comm_;
   Geometry geom_;

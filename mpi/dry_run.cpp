@@ -213,9 +213,15 @@ MemoryAccount memory_account(const BlockGrid& grid, int nparts, double owned, do
   m.metis_graph = idx * (3 * B + 1) + 2 * idx * adj + sizeof(int) * B;
   m.overlap_matrix = sizeof(double) * P * P;
   if (partitioner == Partitioner::kHilbert) {
-    // curve_load: (key, cost) pairs sorted, then the keys and the prefix
-    // sums; the cut keys; the map made from them (every rank).
-    m.curve_sort = 32.0 * nonempty + 8.0 * (P + 1) + sizeof(int) * B;
+    // Every rank: map_ and border_ (no per-block costs: a rebalance sorts
+    // (key, cost) pairs of the owned particles, 16 B each, merged by block,
+    // and sends them to rank 0). Rank 0: the scene's cost per block at the
+    // first partition (8 B per block), and at either partition 48 B per
+    // block with cost (the (key, cost) pairs, the stable sort's buffer, the
+    // keys and prefix sums of the curve), the cut keys.
+    m.per_block_every_rank = sizeof(int) + sizeof(char);
+    m.every_rank = m.per_block_every_rank * B + (6.0 + 16.0) * owned + copy * halo;
+    m.curve_sort = 8.0 * B + 48.0 * nonempty + 8.0 * (P + 1);
     m.metis_graph = m.overlap_matrix = 0;
   }
   m.root = m.every_rank + std::max({m.metis_graph, m.curve_sort, m.overlap_matrix + 2 * sizeof(int) * B});

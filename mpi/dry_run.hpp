@@ -97,10 +97,12 @@ struct MemoryAccount {
   double root = 0;                  ///< every_rank + the larger of the two
 };
 /// `owned`, `halo`: the largest rank's owned particles and halo copies.
-/// With the Hilbert partitioner (mpi/sfc.hpp) rank 0's partition is the
-/// curve's sort instead of the METIS graph (curve_sort: 32 B per block
-/// with cost, `nonempty`, for the key-cost pairs sorted, the keys and the
-/// prefix sums, and the cut keys), and there is no overlap matrix.
+/// With the Hilbert partitioner (mpi/sfc.hpp) every rank holds 5 B per
+/// block (the map and the border flags: the costs of a rebalance are 16 B
+/// per owned particle, sent to rank 0 merged by block), and rank 0's
+/// partition is the curve's sort instead of the METIS graph (curve_sort: 8
+/// B per block for the scene's costs, 48 B per block with cost, `nonempty`,
+/// and the cut keys); there is no overlap matrix.
 template <int Dim>
 MemoryAccount memory_account(const BlockGrid& grid, int nparts, double owned, double halo,
                              Partitioner partitioner = Partitioner::kMetis, double nonempty = 0);

@@ -62,15 +62,26 @@ CurveLoad curve_load(const HilbertCurve& curve, const std::vector<double>& cost)
   std::vector<std::pair<std::uint64_t, double>> kc;
   for (std::size_t k = 0; k < cost.size(); ++k)
     if (cost[k] > 0) kc.emplace_back(curve.key_of_block(static_cast<std::int64_t>(k)), cost[k]);
-  std::sort(kc.begin(), kc.end());  // keys are distinct: the order is the curve's
+  return curve_load(std::move(kc), curve.end());
+}
+
+CurveLoad curve_load(std::vector<std::pair<std::uint64_t, double>> kc, std::uint64_t end) {
+  // By key, a key's pairs in their given order (stable): the same sum on any machine.
+  std::stable_sort(kc.begin(), kc.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   CurveLoad l;
-  l.end = curve.end();
+  l.end = end;
   l.key.reserve(kc.size());
   l.prefix.reserve(kc.size() + 1);
-  for (const auto& [key, c] : kc) {
-    l.key.push_back(key);
-    l.prefix.push_back(l.prefix.back() + c);
-    l.max_block = std::max(l.max_block, c);
+  for (std::size_t i = 0; i < kc.size();) {
+    double c = 0;
+    std::size_t j = i;
+    for (; j < kc.size() && kc[j].first == kc[i].first; ++j) c += kc[j].second;
+    if (c > 0) {
+      l.key.push_back(kc[i].first);
+      l.prefix.push_back(l.prefix.back() + c);
+      l.max_block = std::max(l.max_block, c);
+    }
+    i = j;
   }
   return l;
 }
@@ -213,12 +224,16 @@ double cuts_imbalance(const CurveLoad& l, const CutKeys& cuts) {
 }
 
 std::vector<int> map_of_cuts(const HilbertCurve& curve, const BlockGrid& grid, const CutKeys& cuts) {
-  const std::int64_t n = grid.count();
-  std::vector<int> map(static_cast<std::size_t>(n));
+  std::vector<int> map(static_cast<std::size_t>(grid.count()));
+  fill_map_of_cuts(curve, cuts, map);
+  return map;
+}
+
+void fill_map_of_cuts(const HilbertCurve& curve, const CutKeys& cuts, std::vector<int>& map) {
+  const auto n = static_cast<std::int64_t>(map.size());
 #pragma omp parallel for schedule(static)
   for (std::int64_t k = 0; k < n; ++k)
     map[static_cast<std::size_t>(k)] = owner_of_key(cuts, curve.key_of_block(k));
-  return map;
 }
 
 CutKeys first_cuts(const BlockGrid& grid, const std::vector<double>& cost, int nparts) {
@@ -227,7 +242,10 @@ CutKeys first_cuts(const BlockGrid& grid, const std::vector<double>& cost, int n
 
 std::optional<CutKeys> rebalanced_cuts(const BlockGrid& grid, const CutKeys& old,
                                        const std::vector<double>& cost, int nparts, double trigger) {
-  const CurveLoad l = curve_load(HilbertCurve(grid), cost);
+  return rebalanced_cuts(curve_load(HilbertCurve(grid), cost), old, nparts, trigger);
+}
+
+std::optional<CutKeys> rebalanced_cuts(const CurveLoad& l, const CutKeys& old, int nparts, double trigger) {
   const double tolerance = std::max(0.0, 0.8 * (trigger - 1));
   CutKeys best = shifted_cuts(l, old, tolerance, nparts);
   double imb = cuts_imbalance(l, best);

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "mpi/partition.hpp"
@@ -60,6 +61,10 @@ struct CurveLoad {
   double total() const { return prefix.back(); }
 };
 CurveLoad curve_load(const HilbertCurve& curve, const std::vector<double>& cost);
+/// The same from (key, cost) pairs in any order, a key given more than once
+/// (a block whose particles are on several ranks) summed in the pairs'
+/// order; pairs of cost 0 left out.
+CurveLoad curve_load(std::vector<std::pair<std::uint64_t, double>> pairs, std::uint64_t end);
 
 /// Cuts at equal cost: cut p at the block boundary whose cost before it is
 /// closest to p / nparts of the total.
@@ -93,6 +98,11 @@ CutKeys first_cuts(const BlockGrid& grid, const std::vector<double>& cost, int n
 /// largest block; nullopt keeps `old` when neither lowers its imbalance.
 std::optional<CutKeys> rebalanced_cuts(const BlockGrid& grid, const CutKeys& old,
                                        const std::vector<double>& cost, int nparts, double trigger);
+/// The same from the blocks' costs along the curve.
+std::optional<CutKeys> rebalanced_cuts(const CurveLoad& load, const CutKeys& old, int nparts, double trigger);
+
+/// map_of_cuts written into `map` (sized to the grid's blocks), in place.
+void fill_map_of_cuts(const HilbertCurve& curve, const CutKeys& cuts, std::vector<int>& map);
 
 /// Cuts giving every block to rank 0 (a decomposition before its first partition).
 CutKeys all_on_rank0(const BlockGrid& grid, int nparts);

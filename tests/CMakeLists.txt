@@ -329,6 +329,22 @@ add_test(NAME ranks_identical_np1_np3_chunked
 set_tests_properties(ranks_identical_np1_np3_chunked PROPERTIES
                      FIXTURES_REQUIRED "ranks_np1;ranks_np3_chunked" LABELS system)
 
+# The same with the Hilbert partitioner: its rebalance gathers the block
+# costs on rank 0 point to point, in pieces.
+add_test(NAME hilbert_run_np3_chunked
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 3 --oversubscribe $<TARGET_FILE:splitsph>
+                 run ${SPLITSPH_RANKS_CASE} --quiet --set decomposition.partitioner=hilbert
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/hilbert/np3_chunked)
+set_tests_properties(hilbert_run_np3_chunked PROPERTIES PROCESSORS 3
+                     ENVIRONMENT "${SPLITSPH_MPIEXEC_ENV};SPLITSPH_MAX_MESSAGE_BYTES=200"
+                     FIXTURES_SETUP hilbert_np3_chunked LABELS "mpi;system")
+add_test(NAME hilbert_identical_np1_np3_chunked
+         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/compare_snapshots.py
+                 ${CMAKE_CURRENT_BINARY_DIR}/hilbert/np1/snapshots/snapshot_000001.h5
+                 ${CMAKE_CURRENT_BINARY_DIR}/hilbert/np3_chunked/snapshots/snapshot_000001.h5)
+set_tests_properties(hilbert_identical_np1_np3_chunked PROPERTIES
+                     FIXTURES_REQUIRED "hilbert_np1;hilbert_np3_chunked" LABELS system)
+
 # Chained-restart soak: the dynamic dam break as a chain of jobs on 1, 2, 3,
 # 2, 1 ranks (cycling), each stopped after 0.5 s by the STOP file or SIGTERM,
 # at least 5 interruptions, final state equal to the uninterrupted run.
