@@ -334,6 +334,7 @@ PlanMap Planner<Dim>::partition(const Load<Dim>& l, int nparts) const {
     m.map = mpi::map_of_cuts(mpi::HilbertCurve(layout_->grid), layout_->grid, m.cuts);
     m.seconds = seconds_since(t0);
     m.partitioner = "hilbert";
+    m.box_cells = mpi::own_box_cells(layout_->grid, m.map, nparts, mpi::kOwnerBoxPad);
   } else {
     m.map = stdout_to_stderr(
         [&] { return mpi::first_map(layout_->grid, particles, nparts, !opt_.no_metis, &m.why); });
@@ -460,8 +461,12 @@ PlanReport Planner<Dim>::run() {
   // work space included, as measured here, when that is more than its graph
   // by the containers' sizes).
   r.cube_bound = cube_bound(a.total / opt_.ranks);
+  const double box =
+      r.first.box_cells.empty()
+          ? 0.0
+          : static_cast<double>(*std::max_element(r.first.box_cells.begin(), r.first.box_cells.end()));
   r.memory = mpi::memory_account<Dim>(layout_->grid, opt_.ranks, r.first.fig.particles.max, r.first.halo_max,
-                                      geo_.partitioner, r.nonempty_blocks);
+                                      geo_.partitioner, r.nonempty_blocks, box);
   r.memory.root = std::max(r.memory.root, r.memory.every_rank + r.metis_peak_bytes);
   r.cores_per_node = opt_.cores_per_node;
   r.nodes = opt_.nodes > 0 ? opt_.nodes : std::max(1, opt_.ranks / std::max(1, opt_.cores_per_node));
@@ -545,7 +550,8 @@ void print_json(const CaseConfig& cfg, const PlanReport& r) {
   j.num("halo_per_owned", per(m.halo_total, r.particles)).num("halo_max_per_rank", m.halo_max);
   j.num("halo_cube_bound", r.cube_bound).str("halo_method", "counted per block part");
   j.num("decomposition_bytes_per_rank", r.memory.every_rank).num("decomposition_bytes_rank0", r.memory.root);
-  j.num("block_bytes_per_rank", r.memory.per_block_every_rank * static_cast<double>(r.grid.count()));
+  j.num("block_bytes_per_rank", r.memory.block_bytes);
+  if (m.partitioner == "hilbert") j.num("owner_box_blocks_max", r.memory.box_blocks);
   j.num("metis_graph_bytes", r.memory.metis_graph).num("overlap_matrix_bytes", r.memory.overlap_matrix);
   j.num("curve_sort_bytes", r.memory.curve_sort);
   j.num("metis_peak_bytes_measured", r.metis_peak_bytes);
@@ -645,10 +651,12 @@ void print_text(const CaseConfig& cfg, const PlanReport& r) {
       per(m.halo_total, r.particles), r.particles / r.ranks, r.cube_bound, m.halo_max);
   if (m.partitioner == "hilbert")
     std::printf(
-        "decomposition memory: every rank %s (%.0f B per block: %s), rank 0 %s (the curve's sort %s)\n",
-        bytes_text(r.memory.every_rank).c_str(), r.memory.per_block_every_rank,
-        bytes_text(r.memory.per_block_every_rank * static_cast<double>(r.grid.count())).c_str(),
-        bytes_text(r.memory.root).c_str(), bytes_text(r.memory.curve_sort).c_str());
+        "decomposition memory: every rank %s (the owner box, at most %.0f blocks of %.0f: %s), rank 0 %s "
+        "(the "
+        "curve's sort %s)\n",
+        bytes_text(r.memory.every_rank).c_str(), r.memory.box_blocks, static_cast<double>(r.grid.count()),
+        bytes_text(r.memory.block_bytes).c_str(), bytes_text(r.memory.root).c_str(),
+        bytes_text(r.memory.curve_sort).c_str());
   else
     std::printf(
         "decomposition memory: every rank %s (%.0f B per block: %s), rank 0 %s (METIS graph %s, overlap "
@@ -656,9 +664,9 @@ void print_text(const CaseConfig& cfg, const PlanReport& r) {
         "%s; "
         "METIS measured: %s)\n",
         bytes_text(r.memory.every_rank).c_str(), r.memory.per_block_every_rank,
-        bytes_text(r.memory.per_block_every_rank * static_cast<double>(r.grid.count())).c_str(),
-        bytes_text(r.memory.root).c_str(), bytes_text(r.memory.metis_graph).c_str(),
-        bytes_text(r.memory.overlap_matrix).c_str(), bytes_text(r.metis_peak_bytes).c_str());
+        bytes_text(r.memory.block_bytes).c_str(), bytes_text(r.memory.root).c_str(),
+        bytes_text(r.memory.metis_graph).c_str(), bytes_text(r.memory.overlap_matrix).c_str(),
+        bytes_text(r.metis_peak_bytes).c_str());
   print_second(cfg, r.second, m.partitioner);
   if (!r.hybrid.empty()) print_hybrid(r);
 }

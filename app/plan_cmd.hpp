@@ -51,11 +51,12 @@ struct PlanOptions {
 
 /// One map of the plan and its figures.
 struct PlanMap {
-  std::vector<int> map;               ///< block -> rank
-  std::string partitioner = "metis";  ///< or "slab", "hilbert"
-  mpi::CutKeys cuts;                  ///< hilbert: the cut keys (mpi/sfc.hpp)
-  std::string why;                    ///< why METIS was not used
-  double seconds = 0;                 ///< the partition's wall time
+  std::vector<int> map;                 ///< block -> rank
+  std::string partitioner = "metis";    ///< or "slab", "hilbert"
+  mpi::CutKeys cuts;                    ///< hilbert: the cut keys (mpi/sfc.hpp)
+  std::vector<std::int64_t> box_cells;  ///< hilbert: each rank's owner box (mpi::own_box_cells)
+  std::string why;                      ///< why METIS was not used
+  double seconds = 0;                   ///< the partition's wall time
   mpi::MapFigures fig;
   std::vector<double> owned;  ///< particles per rank
   std::vector<double> halo;   ///< halo copies per rank (mpi::count_halo)

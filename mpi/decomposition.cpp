@@ -94,21 +94,104 @@ BlockLayout<Dim>::BlockLayout(const BlockGeometry<Dim>& g) : lower(g.lower) {
 template <int Dim>
 BlockDecomposition<Dim>::BlockDecomposition(const Comm& comm, const Geometry& g)
     : comm_(comm), geom_(g), layout_(g) {
-  map_.assign(static_cast<std::size_t>(layout_.grid.count()), 0);
   if (g.partitioner == Partitioner::kHilbert) {
     curve_.emplace(layout_.grid);
     cuts_ = all_on_rank0(layout_.grid, size());
+  } else {
+    map_.assign(static_cast<std::size_t>(layout_.grid.count()), 0);
   }
   update_peers();
 }
 
+namespace {
+/// The coordinates of block k (row-major, the last axis fastest).
+template <int Dim>
+std::array<std::int64_t, Dim> block_coords(const BlockGrid& grid, std::int64_t k) {
+  std::array<std::int64_t, Dim> c;
+  for (int d = Dim - 1; d >= 0; --d) {
+    c[static_cast<std::size_t>(d)] = k % grid.dims[static_cast<std::size_t>(d)];
+    k /= grid.dims[static_cast<std::size_t>(d)];
+  }
+  return c;
+}
+}  // namespace
+
+template <int Dim>
+int BlockDecomposition<Dim>::owner_of(std::int64_t k) const {
+  if (!curve_) return map_[static_cast<std::size_t>(k)];
+  const auto c = block_coords<Dim>(layout_.grid, k);
+  const std::int64_t i = box_.cell(c.data());
+  return i >= 0 ? box_owner_[static_cast<std::size_t>(i)] : owner_of_key(cuts_, curve_->key(c.data()));
+}
+
+template <int Dim>
+bool BlockDecomposition<Dim>::border_of(std::int64_t k) const {
+  if (!curve_) return border_[static_cast<std::size_t>(k)] != 0;
+  const auto c = block_coords<Dim>(layout_.grid, k);
+  const std::int64_t i = box_.cell(c.data());
+  return i < 0 || box_border_[static_cast<std::size_t>(i)] != 0;
+}
+
+template <int Dim>
+template <class F>
+void BlockDecomposition<Dim>::for_each_own_block(F&& f) const {
+  if (!curve_) {
+    const std::int64_t n = layout_.grid.count();
+    for (std::int64_t k = 0; k < n; ++k)
+      if (map_[static_cast<std::size_t>(k)] == rank()) f(k);
+    return;
+  }
+  const std::int64_t cells = box_.cells();
+  std::array<std::int64_t, Dim> o{};  // the cell's offset in the box
+  for (std::int64_t i = 0; i < cells; ++i) {
+    if (box_owner_[static_cast<std::size_t>(i)] == rank()) {
+      std::int64_t k = 0;
+      for (int d = 0; d < Dim; ++d) {
+        const auto ud = static_cast<std::size_t>(d);
+        k = k * layout_.grid.dims[ud] + box_.lo[ud] + o[ud];
+      }
+      f(k);
+    }
+    for (int d = Dim - 1; d >= 0; --d) {
+      const auto ud = static_cast<std::size_t>(d);
+      if (++o[ud] < box_.n[ud]) break;
+      o[ud] = 0;
+    }
+  }
+}
+
+template <int Dim>
+void BlockDecomposition<Dim>::rebuild_box(int pad) {
+  box_pad_ = pad;
+  box_ = own_box(*curve_, layout_.grid, cuts_, rank(), pad);
+  const std::int64_t cells = box_.cells();
+  box_owner_.assign(static_cast<std::size_t>(cells), 0);
+  box_border_.assign(static_cast<std::size_t>(cells), 1);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < cells; ++i) {
+    std::array<std::int64_t, Dim> c;
+    std::int64_t r = i;
+    for (int d = Dim - 1; d >= 0; --d) {
+      const auto ud = static_cast<std::size_t>(d);
+      c[ud] = box_.lo[ud] + r % box_.n[ud];
+      r /= box_.n[ud];
+    }
+    box_owner_[static_cast<std::size_t>(i)] = owner_of_key(cuts_, curve_->key(c.data()));
+  }
+  box_owner_.shrink_to_fit();
+  box_border_.shrink_to_fit();
+}
+
 template <int Dim>
 void BlockDecomposition<Dim>::update_peers() {
-  border_.clear();  // the map changed: update_border recomputes
+  border_valid_ = false;  // the map changed: update_border recomputes
+  if (curve_) {
+    std::int64_t reach = kOwnerBoxPad - 1;
+    for (const auto r : border_reach_) reach = std::max(reach, r);
+    rebuild_box(static_cast<int>(reach) + 1);
+  }
   std::vector<char> is_peer(static_cast<std::size_t>(size()), 0);
-  const std::int64_t n = layout_.grid.count();
-  for (std::int64_t k = 0; k < n; ++k) {
-    if (map_[static_cast<std::size_t>(k)] != rank()) continue;
+  for_each_own_block([&](std::int64_t k) {
     std::array<std::int64_t, Dim> c;
     std::int64_t r = k;
     for (int d = Dim - 1; d >= 0; --d) {
@@ -132,13 +215,13 @@ void BlockDecomposition<Dim>::update_peers() {
         }
         kk = kk * D + cc;
       }
-      if (ok) is_peer[static_cast<std::size_t>(map_[static_cast<std::size_t>(kk)])] = 1;
+      if (ok) is_peer[static_cast<std::size_t>(owner_of(kk))] = 1;
       int d = Dim - 1;
       while (d >= 0 && off[static_cast<std::size_t>(d)] == 1) off[static_cast<std::size_t>(d--)] = -1;
       if (d < 0) break;
       ++off[static_cast<std::size_t>(d)];
     }
-  }
+  });
   peers_.clear();
   for (int p = 0; p < size(); ++p)
     if (is_peer[static_cast<std::size_t>(p)] && p != rank()) peers_.push_back(p);
@@ -188,7 +271,6 @@ void BlockDecomposition<Dim>::initial_partition(const Enumerator& scene) {
     if (comm_.root()) cuts = first_cuts(layout_.grid, weigh(), size());
     bcast_cuts_from_root(cuts, comm_.raw());
     cuts_ = std::move(cuts);
-    fill_map_of_cuts(*curve_, cuts_, map_);
     update_peers();
     return;
   }
@@ -218,7 +300,7 @@ MigrationStats BlockDecomposition<Dim>::migrate_to_owners(ParticleSet<Dim>& ps, 
   const int me = rank();
 #pragma omp parallel for schedule(static) reduction(|| : need_all)
   for (std::int64_t i = 0; i < n_owned; ++i) {
-    owner[i] = map_[static_cast<std::size_t>(block_of(ps.x[i]))];
+    owner[i] = owner_of(block_of(ps.x[i]));
     if (owner[i] != me && !std::binary_search(peers.begin(), peers.end(), owner[i])) need_all = true;
   }
   // A particle that jumped past the neighbouring ranks (or a new map) needs
@@ -274,7 +356,7 @@ void BlockDecomposition<Dim>::exchange_halo(ParticleSet<Dim>& ps, double range, 
   scan_.resize(ps.n_owned);
 #pragma omp parallel for schedule(static)
   for (std::int64_t i = 0; i < n_owned; ++i)
-    scan_[static_cast<std::size_t>(i)] = border_[static_cast<std::size_t>(block_of(ps.x[i]))];
+    scan_[static_cast<std::size_t>(i)] = border_of(block_of(ps.x[i])) ? 1 : 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!scan_[i]) continue;
     dest.clear();
@@ -317,7 +399,7 @@ void BlockDecomposition<Dim>::exchange_halo(ParticleSet<Dim>& ps, double range, 
         std::int64_t k = 0;
         for (int d = 0; d < Dim; ++d)
           k = k * layout_.grid.dims[static_cast<std::size_t>(d)] + c[static_cast<std::size_t>(d)];
-        const int owner = map_[static_cast<std::size_t>(k)];
+        const int owner = owner_of(k);
         if (owner != rank() || img != nimages / 2) {
           const std::pair<int, int> key{owner, img};
           if (std::find(dest.begin(), dest.end(), key) == dest.end()) dest.push_back(key);
@@ -367,14 +449,19 @@ void BlockDecomposition<Dim>::update_border(double range) {
   for (int d = 0; d < Dim; ++d)
     reach[static_cast<std::size_t>(d)] =
         std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(range / layout_.block_size[d])));
-  if (!border_.empty() && reach == border_reach_) return;
+  if (border_valid_ && reach == border_reach_) return;
   border_reach_ = reach;
-  const std::int64_t n = layout_.grid.count();
+  border_valid_ = true;
   // Another rank's block counts as a border: an owned particle can sit in
   // one between a migration and the next (a shifting displacement, a wave).
-  border_.assign(static_cast<std::size_t>(n), 1);
-  for (std::int64_t k = 0; k < n; ++k) {
-    if (map_[static_cast<std::size_t>(k)] != rank()) continue;
+  if (curve_) {
+    const std::int64_t r = *std::max_element(reach.begin(), reach.end());
+    if (r + 1 > box_pad_) rebuild_box(static_cast<int>(r) + 1);  // the reach's owners inside the box
+    std::fill(box_border_.begin(), box_border_.end(), 1);
+  } else {
+    border_.assign(static_cast<std::size_t>(layout_.grid.count()), 1);
+  }
+  for_each_own_block([&](std::int64_t k) {
     std::array<std::int64_t, Dim> c, off;
     std::int64_t r = k;
     for (int d = Dim - 1; d >= 0; --d) {
@@ -397,15 +484,20 @@ void BlockDecomposition<Dim>::update_border(double range) {
         }
         kk = kk * D + cc;
       }
-      if (inside && map_[static_cast<std::size_t>(kk)] != rank()) border = true;
+      if (inside && owner_of(kk) != rank()) border = true;
       int d = Dim - 1;
       while (d >= 0 && off[static_cast<std::size_t>(d)] == reach[static_cast<std::size_t>(d)])
         off[static_cast<std::size_t>(d)] = -reach[static_cast<std::size_t>(d)], --d;
       if (d < 0) break;
       ++off[static_cast<std::size_t>(d)];
     }
-    border_[static_cast<std::size_t>(k)] = border ? 1 : 0;
-  }
+    if (curve_) {
+      const auto cc = block_coords<Dim>(layout_.grid, k);
+      box_border_[static_cast<std::size_t>(box_.cell(cc.data()))] = border ? 1 : 0;
+    } else {
+      border_[static_cast<std::size_t>(k)] = border ? 1 : 0;
+    }
+  });
 }
 
 template <int Dim>
@@ -436,7 +528,13 @@ double BlockDecomposition<Dim>::imbalance(const ParticleSet<Dim>& ps) const {
 }
 
 template <int Dim>
+std::vector<int> BlockDecomposition<Dim>::map() const {
+  return curve_ ? map_of_cuts(*curve_, layout_.grid, cuts_) : map_;
+}
+
+template <int Dim>
 MigrationStats BlockDecomposition<Dim>::set_map(ParticleSet<Dim>& ps, const std::vector<int>& map) {
+  if (curve_) throw std::logic_error("set_map: the Hilbert partitioner has no map to set");
   if (map.size() != map_.size()) throw std::invalid_argument("set_map: wrong map size");
   map_ = map;
   update_peers();
@@ -506,7 +604,6 @@ bool BlockDecomposition<Dim>::rebalanced_curve(const ParticleSet<Dim>& ps, doubl
   // Rank 0's cuts to every rank, each making its map from them in place.
   bcast_cuts_from_root(cuts, comm_.raw());
   cuts_ = std::move(cuts);
-  fill_map_of_cuts(*curve_, cuts_, map_);
   update_peers();
   return true;
 }

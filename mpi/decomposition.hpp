@@ -88,7 +88,7 @@ class BlockDecomposition final : public Decomposition<Dim> {
   V origin() const override { return geom_.lower; }
 
   void initial_partition(const Enumerator& scene) override;
-  bool owns(const V& x) const override { return map_[static_cast<std::size_t>(block_of(x))] == rank(); }
+  bool owns(const V& x) const override { return owner_of(block_of(x)) == rank(); }
   MigrationStats migrate(ParticleSet<Dim>& ps) override;
   void exchange_halo(ParticleSet<Dim>& ps, double range, unsigned uses) override;
   void refresh_halo(ParticleSet<Dim>& ps, unsigned uses) override;
@@ -96,11 +96,18 @@ class BlockDecomposition final : public Decomposition<Dim> {
   RebalanceStats rebalance(ParticleSet<Dim>& ps, double trigger, bool force) override;
 
   // --- inspection and tests ---
-  const std::vector<int>& map() const { return map_; }
+  /// The block -> rank map over the whole grid (with the Hilbert
+  /// partitioner made from the cuts: O(blocks), for tests and inspection).
+  std::vector<int> map() const;
+  /// The owner of block k: the map's entry (METIS), or the owner box's, else
+  /// the cut keys' binary search (Hilbert).
+  int owner_of(std::int64_t k) const;
+  /// Hilbert: the box of blocks whose owners this rank holds (empty with METIS).
+  const BlockBox& owner_box() const { return box_; }
   /// The Hilbert partition's cut keys (mpi/sfc.hpp); empty with METIS.
   const CutKeys& cuts() const { return cuts_; }
   /// Adopts a map (identical on every rank) and moves particles accordingly
-  /// (with the Hilbert partitioner the cuts stay: the next rebalance moves them).
+  /// (METIS partitioner only: std::logic_error with the Hilbert one).
   MigrationStats set_map(ParticleSet<Dim>& ps, const std::vector<int>& map);
   const BlockGrid& grid() const { return layout_.grid; }
   const BlockLayout<Dim>& layout() const { return layout_; }
@@ -112,11 +119,21 @@ class BlockDecomposition final : public Decomposition<Dim> {
   void inject_partition_failure(bool on) { fail_partition_ = on; }
 
  private:
+  /// After a new map or new cuts: the peers, and with the Hilbert
+  /// partitioner the owner box (rebuild_box).
   void update_peers();
-  /// border_[k]: block k is another rank's, or a block within `range` of it
-  /// (in whole blocks per axis) is another rank's or a periodic image: the
-  /// blocks whose particles exchange_halo scans. Cached until the map or the
-  /// reach changes.
+  /// Hilbert: the owner box, the bounding box of this rank's blocks widened
+  /// by `pad` blocks, and the owner of each of its blocks (from the cuts).
+  void rebuild_box(int pad);
+  /// Calls f(k) for every block of this rank.
+  template <class F>
+  void for_each_own_block(F&& f) const;
+  /// Whether exchange_halo scans the particles of block k (update_border).
+  bool border_of(std::int64_t k) const;
+  /// border_[k] (METIS; box_border_ per owner-box cell with Hilbert): block
+  /// k is another rank's, or a block within `range` of it (in whole blocks
+  /// per axis) is another rank's or a periodic image: the blocks whose
+  /// particles exchange_halo scans. Cached until the map or the reach changes.
   void update_border(double range);
   MigrationStats migrate_to_owners(ParticleSet<Dim>& ps, bool all_peers);
   /// The map of a rebalance, from rank 0 to every rank: true when one is adopted (into *map).
@@ -130,13 +147,18 @@ class BlockDecomposition final : public Decomposition<Dim> {
   const Comm& comm_;
   Geometry geom_;
   BlockLayout<Dim> layout_;
-  std::vector<int> map_;
+  std::vector<int> map_;               ///< METIS: the owner of every block (empty with Hilbert)
   std::optional<HilbertCurve> curve_;  ///< partitioner hilbert
-  CutKeys cuts_;                       ///< partitioner hilbert: map_ is map_of_cuts(cuts_)
+  CutKeys cuts_;                       ///< partitioner hilbert: rank p owns the keys [cuts_[p], cuts_[p + 1])
+  BlockBox box_;                       ///< partitioner hilbert: the blocks whose owners this rank holds
+  std::vector<int> box_owner_;         ///< per box cell: its owner
+  std::vector<char> box_border_;       ///< per box cell: border_of (1 for other ranks' blocks)
+  int box_pad_ = 0;                    ///< the box's widening [blocks]
   std::vector<int> peers_;             ///< ranks owning blocks adjacent to ours (symmetric)
   CommPlan<Dim> halo_;
   double range_ = 0;
   std::vector<char> border_;
+  bool border_valid_ = false;
   std::vector<char> scan_;    ///< exchange_halo: the owned particles in border blocks
   std::vector<int> owner_;    ///< migrate_to_owners: owner of each owned particle
   std::vector<char> remove_;  ///< migrate_to_owners: sent particles

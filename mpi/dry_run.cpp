@@ -194,7 +194,7 @@ std::int64_t adjacency_entries(const BlockGrid& grid) {
 
 template <int Dim>
 MemoryAccount memory_account(const BlockGrid& grid, int nparts, double owned, double halo,
-                             Partitioner partitioner, double nonempty) {
+                             Partitioner partitioner, double nonempty, double box_blocks) {
   const auto B = static_cast<double>(grid.count());
   const auto P = static_cast<double>(nparts);
   MemoryAccount m;
@@ -205,7 +205,8 @@ MemoryAccount memory_account(const BlockGrid& grid, int nparts, double owned, do
   // send_index (uint32) and packed send / receive buffers per copy (copies
   // sent taken as many as received).
   const double copy = 2.0 * static_cast<double>(entry_bytes<Dim>(kEval)) + sizeof(std::uint32_t);
-  m.every_rank = m.per_block_every_rank * B + 6.0 * owned + copy * halo;
+  m.block_bytes = m.per_block_every_rank * B;
+  m.every_rank = m.block_bytes + 6.0 * owned + copy * halo;
   const auto idx = static_cast<double>(sizeof(idx_t));
   const auto adj = static_cast<double>(adjacency_entries(grid));
   // vwgt, xadj, part (idx_t per block), adj and adjw (idx_t per entry), the
@@ -213,14 +214,17 @@ MemoryAccount memory_account(const BlockGrid& grid, int nparts, double owned, do
   m.metis_graph = idx * (3 * B + 1) + 2 * idx * adj + sizeof(int) * B;
   m.overlap_matrix = sizeof(double) * P * P;
   if (partitioner == Partitioner::kHilbert) {
-    // Every rank: map_ and border_ (no per-block costs: a rebalance sorts
+    // Every rank: the owner box's owners and border flags (int, char per
+    // box block) and the cut keys (no per-block costs: a rebalance sorts
     // (key, cost) pairs of the owned particles, 16 B each, merged by block,
     // and sends them to rank 0). Rank 0: the scene's cost per block at the
     // first partition (8 B per block), and at either partition 48 B per
     // block with cost (the (key, cost) pairs, the stable sort's buffer, the
     // keys and prefix sums of the curve), the cut keys.
-    m.per_block_every_rank = sizeof(int) + sizeof(char);
-    m.every_rank = m.per_block_every_rank * B + (6.0 + 16.0) * owned + copy * halo;
+    m.per_block_every_rank = 0;
+    m.box_blocks = box_blocks;
+    m.block_bytes = (sizeof(int) + sizeof(char)) * box_blocks + 8.0 * (P + 1);
+    m.every_rank = m.block_bytes + (6.0 + 16.0) * owned + copy * halo;
     m.curve_sort = 8.0 * B + 48.0 * nonempty + 8.0 * (P + 1);
     m.metis_graph = m.overlap_matrix = 0;
   }
@@ -234,7 +238,7 @@ template HaloCount count_halo<2>(const BlockParts<2>&, const std::vector<int>&, 
                                  int, int);
 template HaloCount count_halo<3>(const BlockParts<3>&, const std::vector<int>&, const std::vector<float>&,
                                  int, int);
-template MemoryAccount memory_account<2>(const BlockGrid&, int, double, double, Partitioner, double);
-template MemoryAccount memory_account<3>(const BlockGrid&, int, double, double, Partitioner, double);
+template MemoryAccount memory_account<2>(const BlockGrid&, int, double, double, Partitioner, double, double);
+template MemoryAccount memory_account<3>(const BlockGrid&, int, double, double, Partitioner, double, double);
 
 }  // namespace sph::mpi

@@ -89,7 +89,9 @@ HaloCount count_halo(const BlockParts<Dim>& parts, const std::vector<int>& map,
 /// overlap matrix (8 B per pair of ranks). METIS's own work space is not
 /// in it: `splitsph plan` measures that.
 struct MemoryAccount {
-  double per_block_every_rank = 0;  ///< bytes per block on every rank
+  double per_block_every_rank = 0;  ///< bytes per block of the grid on every rank (METIS)
+  double block_bytes = 0;           ///< every rank: the per-block containers [bytes]
+  double box_blocks = 0;            ///< hilbert: the largest owner box [blocks]
   double every_rank = 0;            ///< the peak on any rank
   double metis_graph = 0;           ///< rank 0: the graph METIS is given
   double curve_sort = 0;            ///< rank 0, hilbert: the curve's sort (instead of the graph)
@@ -98,14 +100,16 @@ struct MemoryAccount {
 };
 /// `owned`, `halo`: the largest rank's owned particles and halo copies.
 /// With the Hilbert partitioner (mpi/sfc.hpp) every rank holds 5 B per
-/// block (the map and the border flags: the costs of a rebalance are 16 B
-/// per owned particle, sent to rank 0 merged by block), and rank 0's
+/// block of its owner box, `box_blocks` the largest (the owners and the
+/// border flags), and the cut keys (the costs of a rebalance are 16 B per
+/// owned particle, sent to rank 0 merged by block), and rank 0's
 /// partition is the curve's sort instead of the METIS graph (curve_sort: 8
 /// B per block for the scene's costs, 48 B per block with cost, `nonempty`,
 /// and the cut keys); there is no overlap matrix.
 template <int Dim>
 MemoryAccount memory_account(const BlockGrid& grid, int nparts, double owned, double halo,
-                             Partitioner partitioner = Partitioner::kMetis, double nonempty = 0);
+                             Partitioner partitioner = Partitioner::kMetis, double nonempty = 0,
+                             double box_blocks = 0);
 
 /// Entries of the METIS graph's adjacency (face neighbours, periodic wrap,
 /// each block's neighbours distinct): what partition_blocks builds.

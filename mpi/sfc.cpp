@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -262,6 +263,62 @@ CutKeys all_on_rank0(const BlockGrid& grid, int nparts) {
   CutKeys c(static_cast<std::size_t>(nparts) + 1, HilbertCurve(grid).end());
   c[0] = 0;
   return c;
+}
+
+namespace {
+/// Per part, the lowest and highest block coordinate per axis of the blocks
+/// `part_of` gives it (lo > hi: none), padded and clipped into boxes.
+template <class PartOf>
+std::vector<BlockBox> padded_boxes(const BlockGrid& grid, int nparts, int pad, PartOf&& part_of) {
+  const std::size_t D = grid.dims.size();
+  std::vector<std::int64_t> lo(static_cast<std::size_t>(nparts) * D, INT64_MAX), hi(lo.size(), -1);
+  std::vector<std::int64_t> c(D, 0);
+  const std::int64_t count = grid.count();
+  for (std::int64_t k = 0; k < count; ++k) {
+    const int p = part_of(k, c.data());
+    if (p >= 0) {
+      for (std::size_t d = 0; d < D; ++d) {
+        auto& l = lo[static_cast<std::size_t>(p) * D + d];
+        auto& h = hi[static_cast<std::size_t>(p) * D + d];
+        l = std::min(l, c[d]);
+        h = std::max(h, c[d]);
+      }
+    }
+    for (std::size_t d = D; d-- > 0;) {  // the next block's coordinates (row-major)
+      if (++c[d] < grid.dims[d]) break;
+      c[d] = 0;
+    }
+  }
+  std::vector<BlockBox> boxes(static_cast<std::size_t>(nparts));
+  for (std::size_t p = 0; p < boxes.size(); ++p) {
+    if (hi[p * D] < 0) continue;  // no block
+    for (std::size_t d = 0; d < D; ++d) {
+      const std::int64_t a = std::max<std::int64_t>(0, lo[p * D + d] - pad);
+      const std::int64_t b = std::min<std::int64_t>(grid.dims[d] - 1, hi[p * D + d] + pad);
+      boxes[p].lo.push_back(a);
+      boxes[p].n.push_back(b - a + 1);
+    }
+  }
+  return boxes;
+}
+}  // namespace
+
+BlockBox own_box(const HilbertCurve& curve, const BlockGrid& grid, const CutKeys& cuts, int part, int pad) {
+  const auto a = cuts[static_cast<std::size_t>(part)], b = cuts[static_cast<std::size_t>(part) + 1];
+  return padded_boxes(grid, 1, pad, [&](std::int64_t, const std::int64_t* c) {
+    const auto key = curve.key(c);
+    return key >= a && key < b ? 0 : -1;
+  })[0];
+}
+
+std::vector<std::int64_t> own_box_cells(const BlockGrid& grid, const std::vector<int>& map, int nparts,
+                                        int pad) {
+  const auto boxes = padded_boxes(grid, nparts, pad, [&](std::int64_t k, const std::int64_t*) {
+    return map[static_cast<std::size_t>(k)];
+  });
+  std::vector<std::int64_t> cells;
+  for (const auto& b : boxes) cells.push_back(b.cells());
+  return cells;
 }
 
 }  // namespace sph::mpi

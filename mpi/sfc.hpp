@@ -107,4 +107,42 @@ void fill_map_of_cuts(const HilbertCurve& curve, const CutKeys& cuts, std::vecto
 /// Cuts giving every block to rank 0 (a decomposition before its first partition).
 CutKeys all_on_rank0(const BlockGrid& grid, int nparts);
 
+/// A box of blocks on the grid: per axis the first block and the count
+/// (row-major inside, the last axis fastest). With the Hilbert partitioner a
+/// rank holds the owners of such a box around its own blocks instead of a
+/// map over the whole grid (BlockDecomposition).
+/// The widening of a rank's owner box beyond its own blocks [blocks]: the
+/// halo's reach (one block: a block is at least the interaction range)
+/// plus one for particles that left their rank's blocks since the last
+/// migration (BlockDecomposition widens it when the reach grows).
+inline constexpr int kOwnerBoxPad = 2;
+
+struct BlockBox {
+  std::vector<std::int64_t> lo, n;
+  std::int64_t cells() const {
+    std::int64_t c = n.empty() ? 0 : 1;
+    for (auto m : n) c *= m;
+    return c;
+  }
+  /// The box cell of the block at these coordinates, -1 outside the box.
+  std::int64_t cell(const std::int64_t* c) const {
+    std::int64_t i = 0;
+    for (std::size_t d = 0; d < n.size(); ++d) {
+      const std::int64_t o = c[d] - lo[d];
+      if (o < 0 || o >= n[d]) return -1;
+      i = i * n[d] + o;
+    }
+    return n.empty() ? -1 : i;
+  }
+};
+
+/// The bounding box of the blocks whose key lies in [cuts[part],
+/// cuts[part + 1]), widened by `pad` blocks per axis and clipped to the grid
+/// (no cells when the part owns no block): what a rank's owner box covers.
+BlockBox own_box(const HilbertCurve& curve, const BlockGrid& grid, const CutKeys& cuts, int part, int pad);
+/// The cells of every part's own_box, from the map the cuts make (one pass
+/// over the blocks: the dry run's figure for all parts at once).
+std::vector<std::int64_t> own_box_cells(const BlockGrid& grid, const std::vector<int>& map, int nparts,
+                                        int pad);
+
 }  // namespace sph::mpi

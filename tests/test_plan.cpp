@@ -45,6 +45,23 @@ void plan_matches_run(const std::string& file, const std::vector<std::string>& s
 
   EXPECT_EQ(plan.first.map, dec.map()) << file << ": the plan's map is not the run's first map";
   EXPECT_EQ(plan.first.cuts, dec.cuts()) << file << ": the plan's cuts are not the run's";
+  if (!plan.first.box_cells.empty()) {
+    // Hilbert: the rank holds the owners of its box only, the box the plan
+    // counts; every block's owner (box or cut keys) is the map's.
+    const auto me = static_cast<std::size_t>(comm.rank());
+    EXPECT_EQ(plan.first.box_cells[me], dec.owner_box().cells()) << file << ": rank " << me;
+    std::int64_t wrong = 0;
+    for (std::int64_t k = 0; k < dec.grid().count(); ++k)
+      wrong += dec.owner_of(k) != plan.first.map[static_cast<std::size_t>(k)] ? 1 : 0;
+    EXPECT_EQ(wrong, 0) << file << ": blocks whose owner is not the map's";
+    // Not every rank holds the whole grid. (A rank whose key range spans an
+    // empty part of the tank holds a box over it: docs/hpc.md.)
+    std::int64_t boxes = 0;
+    for (const auto c : plan.first.box_cells) boxes += c;
+    if (comm.size() > 1) {
+      EXPECT_LT(boxes, comm.size() * dec.grid().count()) << file << ": every box is the whole grid";
+    }
+  }
   const auto owned = comm.allgather(static_cast<std::uint64_t>(run.particles().n_owned));
   ASSERT_EQ(plan.first.owned.size(), owned.size());
   for (std::size_t r = 0; r < owned.size(); ++r)
