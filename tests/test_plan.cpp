@@ -26,22 +26,48 @@
 
 namespace {
 
+/// A run of the case set up on this communicator (no outputs) and the plan
+/// of the same case for as many ranks.
+template <int Dim>
+struct RunAndPlan {
+  const sph::mpi::Comm comm;
+  const sph::CaseConfig cfg;
+  sph::app::Runner<Dim> run;
+  sph::mpi::BlockDecomposition<Dim>& dec;
+  const sph::app::PlanReport plan;
+
+  RunAndPlan(const std::string& file, const std::vector<std::string>& set)
+      : cfg(sph::load_case(file, set)),
+        run(comm, cfg, options(file)),
+        dec(initialised(run)),
+        plan(sph::app::make_plan(cfg, plan_options(file, comm.size()))) {}
+  static sph::app::RunOptions options(const std::string& file) {
+    sph::app::RunOptions ro;
+    ro.case_file = file;
+    ro.write_outputs = false;
+    ro.quiet = true;
+    return ro;
+  }
+  static sph::mpi::BlockDecomposition<Dim>& initialised(sph::app::Runner<Dim>& r) {
+    r.initialise();
+    return dynamic_cast<sph::mpi::BlockDecomposition<Dim>&>(r.decomposition());
+  }
+  static sph::app::PlanOptions plan_options(const std::string& file, int ranks) {
+    sph::app::PlanOptions po;
+    po.case_file = file;
+    po.ranks = ranks;
+    return po;
+  }
+};
+
 template <int Dim>
 void plan_matches_run(const std::string& file, const std::vector<std::string>& set = {}) {
-  const sph::mpi::Comm comm;
-  const sph::CaseConfig cfg = sph::load_case(file, set);
-  sph::app::RunOptions ro;
-  ro.case_file = file;
-  ro.write_outputs = false;
-  ro.quiet = true;
-  sph::app::Runner<Dim> run(comm, cfg, ro);
-  run.initialise();
-  auto& dec = dynamic_cast<sph::mpi::BlockDecomposition<Dim>&>(run.decomposition());
-
-  sph::app::PlanOptions po;
-  po.case_file = file;
-  po.ranks = comm.size();
-  const sph::app::PlanReport plan = sph::app::make_plan(cfg, po);
+  RunAndPlan<Dim> rp(file, set);
+  const auto& comm = rp.comm;
+  const auto& cfg = rp.cfg;
+  auto& run = rp.run;
+  auto& dec = rp.dec;
+  const auto& plan = rp.plan;
 
   EXPECT_EQ(plan.first.map, dec.map()) << file << ": the plan's map is not the run's first map";
   EXPECT_EQ(plan.first.cuts, dec.cuts()) << file << ": the plan's cuts are not the run's";
@@ -99,19 +125,12 @@ void plan_matches_run(const std::string& file, const std::vector<std::string>& s
 /// costs per rank in another order).
 template <int Dim>
 void rebalance_matches_run(const std::string& file, const std::vector<std::string>& set = {}) {
-  const sph::mpi::Comm comm;
-  const sph::CaseConfig cfg = sph::load_case(file, set);
-  sph::app::RunOptions ro;
-  ro.case_file = file;
-  ro.write_outputs = false;
-  ro.quiet = true;
-  sph::app::Runner<Dim> run(comm, cfg, ro);
-  run.initialise();
-  auto& dec = dynamic_cast<sph::mpi::BlockDecomposition<Dim>&>(run.decomposition());
-  sph::app::PlanOptions po;
-  po.case_file = file;
-  po.ranks = comm.size();
-  const sph::app::PlanReport plan = sph::app::make_plan(cfg, po);
+  RunAndPlan<Dim> rp(file, set);
+  const auto& comm = rp.comm;
+  const auto& cfg = rp.cfg;
+  auto& run = rp.run;
+  auto& dec = rp.dec;
+  const auto& plan = rp.plan;
 
   sph::ParticleSet<Dim> ps = run.particles();
   std::fill(ps.cost.begin(), ps.cost.end(), 1.0f);
